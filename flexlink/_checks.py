@@ -1,0 +1,99 @@
+"""Argument checks shared by the public constructors.
+
+Every check raises a ``ValueError`` that names the parameter, what was
+expected and what was given, so that bad input never surfaces as a
+traceback from deep inside numpy.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def positive(name: str, value: float, *, allow_zero: bool = False) -> float:
+    """Return ``value`` as a float after checking that it is finite and > 0 (or >= 0)."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(x):
+        raise ValueError(f"{name} must be finite, got {x!r}")
+    if allow_zero:
+        if x < 0.0:
+            raise ValueError(f"{name} must be >= 0, got {x!r}")
+    elif x <= 0.0:
+        raise ValueError(f"{name} must be > 0, got {x!r}")
+    return x
+
+
+def finite(name: str, value: float) -> float:
+    """Return ``value`` as a float after checking that it is finite."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(x):
+        raise ValueError(f"{name} must be finite, got {x!r}")
+    return x
+
+
+def vector3(name: str, value) -> np.ndarray:
+    """Return ``value`` as a float array of shape (3,), finite."""
+    try:
+        v = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a 3-vector of numbers, got {value!r}") from None
+    if v.shape != (3,):
+        raise ValueError(f"{name} must be a 3-vector (shape (3,)), got shape {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} must be finite, got {v.tolist()}")
+    return v
+
+
+def array1d(name: str, value, *, size: int | None = None, positive_values: bool = False,
+            allow_zero: bool = False) -> np.ndarray:
+    """Return ``value`` as a finite 1-D float array, optionally of a given size and sign."""
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an array of numbers, got {value!r}") from None
+    if a.ndim == 0 and size is not None:
+        a = np.full(size, float(a))
+    if a.ndim != 1:
+        raise ValueError(f"{name} must be one-dimensional, got shape {a.shape}")
+    if size is not None and a.size != size:
+        raise ValueError(f"{name} must have {size} entries (one per station), got {a.size}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite everywhere, got {a.tolist()}")
+    if positive_values:
+        bad = a < 0.0 if allow_zero else a <= 0.0
+        if np.any(bad):
+            rel = ">= 0" if allow_zero else "> 0"
+            i = int(np.argmax(bad))
+            raise ValueError(f"{name} must be {rel} at every station; entry {i} is {a[i]!r}")
+    return a
+
+
+def choice(name: str, value: str, options: tuple[str, ...]) -> str:
+    """Return ``value`` if it is one of ``options``, else raise naming them."""
+    if not isinstance(value, str) or value.lower() not in options:
+        raise ValueError(f"{name} must be one of {', '.join(map(repr, options))}; got {value!r}")
+    return value.lower()
+
+
+def dof_vector(name: str, value, size: int) -> np.ndarray:
+    """Return a finite float vector of shape (size,) (a deformation or load vector)."""
+    try:
+        v = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an array of numbers, got {value!r}") from None
+    if v.shape != (size,):
+        raise ValueError(
+            f"{name} must have shape ({size},) (one entry per free DOF of the model), "
+            f"got shape {v.shape}"
+        )
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} must be finite")
+    return v

@@ -1,0 +1,188 @@
+"""Banded storage of the assembled matrices and the LAPACK calls on it.
+
+Every assembled matrix of a beam has half-bandwidth ``KL = KU = 9``. It is
+stored as an array ``data`` of shape ``(n, LDAB)`` in C order, ``LDAB =
+2·KL + KU + 1 = 28``, so that ``data.T`` is exactly LAPACK's ``dgbtrf``
+band layout in Fortran order (``A[i, j]`` at ``ab[KL + KU + i − j, j]``,
+the top ``KL`` rows being the factorisation's workspace). A linear
+combination of stacked components, ``coef @ stack.reshape(k, -1)``, is then
+already a factorisable band: no copy, no transposition, no index work.
+
+The scipy LAPACK/BLAS wrappers are called directly (``dgbtrf``, ``dgbtrs``,
+``dgbmv``): at tens of DOFs ``scipy.linalg.solve_banded`` costs ten times
+more in argument checks than the arithmetic.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.linalg import blas, lapack
+
+from .dofs import HALF_BANDWIDTH
+
+KL = KU = HALF_BANDWIDTH
+LDAB = 2 * KL + KU + 1
+_DIAG = KL + KU  # row of the main diagonal in the LAPACK band
+
+
+class Assembler:
+    """Scatters element stacks into banded global storage.
+
+    Parameters
+    ----------
+    element_free : ndarray of int, shape (n_elements, 10)
+        Free DOF index of each element DOF, −1 where the DOF is clamped.
+    n : int
+        Number of free DOFs.
+    """
+
+    def __init__(self, element_free: np.ndarray, n: int) -> None:
+        self.n = int(n)
+        gi = element_free[:, :, None]
+        gj = element_free[:, None, :]
+        keep = (gi >= 0) & (gj >= 0)
+        gi, gj = np.broadcast_arrays(gi, gj)
+        self._keep = keep
+        self._flat = (gj * LDAB + _DIAG + gi - gj)[keep]
+        self._vkeep = element_free >= 0
+        self._vflat = element_free[self._vkeep]
+
+    def matrix(self, stack: np.ndarray) -> np.ndarray:
+        """Element matrices ``(n_elements, 10, 10)`` to a band ``(n, LDAB)``."""
+        out = np.bincount(self._flat, weights=stack[self._keep], minlength=self.n * LDAB)
+        return out.reshape(self.n, LDAB)
+
+    def vector(self, stack: np.ndarray) -> np.ndarray:
+        """Element vectors ``(n_elements, 10)`` to a global vector ``(n,)``."""
+        return np.bincount(self._vflat, weights=stack[self._vkeep], minlength=self.n)
+
+
+def matvec(band: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``A @ x`` for a band ``(n, LDAB)`` and a vector ``(n,)``."""
+    n = band.shape[0]
+    # The KL workspace rows are zero, so they read as extra (empty) upper diagonals.
+    return blas.dgbmv(n, n, KL, KU + KL, 1.0, band.T, x)
+
+
+def factor(band: np.ndarray, *, overwrite: bool = False):
+    """LU-factorise a band; returns ``(lu, piv, info)`` (``info > 0``: singular)."""
+    return lapack.dgbtrf(band.T, KL, KU, overwrite_ab=overwrite)
+
+
+def solve(lu: np.ndarray, piv: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve with a factorisation from :func:`factor`; ``b`` of shape (n,) or (n, k)."""
+    x, info = lapack.dgbtrs(lu, KL, KU, b, piv)
+    if info != 0:  # pragma: no cover - only for malformed arguments
+        raise RuntimeError(f"dgbtrs failed with info={info}")
+    return x
+
+
+def to_dense(band: np.ndarray) -> np.ndarray:
+    """A band ``(n, LDAB)`` to a dense ``(n, n)`` array (tests and small models only)."""
+    n = band.shape[0]
+    out = np.zeros((n, n))
+    for off in range(-KU, KL + 1):  # off = i - j
+        j = np.arange(max(0, -off), min(n, n - off))
+        out[j + off, j] = band[j, _DIAG + off]
+    return out
+
+
+def to_sparse(band: np.ndarray) -> sp.csr_array:
+    """A band ``(n, LDAB)`` to a ``scipy.sparse.csr_array``."""
+    n = band.shape[0]
+    offsets = np.arange(-KU, KL + 1)
+    diags = []
+    for off in offsets:  # off = i - j; dia_array wants data indexed by column j
+        d = np.zeros(n)
+        j = np.arange(max(0, -off), min(n, n - off))
+        d[j] = band[j, _DIAG + off]
+        diags.append(d)
+    # dia offset k holds A[i, i + k], i.e. off = -k.
+    return sp.dia_array((np.array(diags), -offsets), shape=(n, n)).tocsr()
+
+
+class CsrPattern:
+    """CSR layout of the full band of an ``n × n`` matrix, to refill from bands cheaply.
+
+    ``pattern.matrix(band)`` returns a ``csr_array`` sharing this layout; refilling
+    costs one gather, not a sparse construction.
+    """
+
+    def __init__(self, n: int, blocks: int = 1) -> None:
+        i = np.repeat(np.arange(n), 2 * KL + 1)
+        j = i + np.tile(np.arange(-KU, KL + 1), n)
+        inside = (j >= 0) & (j < n)
+        i, j = i[inside], j[inside]
+        flat = j * LDAB + _DIAG + i - j  # position of A[i, j] in a band's ravel()
+        counts = np.bincount(i, minlength=n)
+        # Side-by-side blocks [A_0 | A_1 | ...]: row i holds block 0's entries, then block 1's.
+        order = np.lexsort((j, i))
+        rows = []
+        for b in range(blocks):
+            rows.append((i[order], j[order] + b * n, flat[order] + b * n * LDAB))
+        ii = np.concatenate([r[0] for r in rows])
+        jj = np.concatenate([r[1] for r in rows])
+        ff = np.concatenate([r[2] for r in rows])
+        order = np.lexsort((jj, ii))
+        self._gather = ff[order]
+        self._indices = jj[order].astype(np.int32)
+        self._indptr = np.concatenate([[0], np.cumsum(blocks * counts)]).astype(np.int32)
+        self.shape = (n, blocks * n)
+
+    def matrix(self, *bands: np.ndarray) -> sp.csr_array:
+        """``csr_array`` of the bands placed side by side, ``[bands[0] | bands[1] | ...]``."""
+        stacked = np.concatenate([b.ravel() for b in bands])
+        data = stacked[self._gather]
+        out = sp.csr_array((data, self._indices, self._indptr), shape=self.shape)
+        return out
+
+
+def symmetric_part_is_positive_definite(band: np.ndarray) -> bool:
+    """Cholesky test of a symmetric band (upper triangle read)."""
+    n = band.shape[0]
+    # LAPACK dpbtrf upper storage: A[i, j] (i <= j) at ab[KU + i - j, j].
+    ab = np.ascontiguousarray(band[:, _DIAG - KU:_DIAG + 1].T)
+    if n == 0:
+        return True
+    _, info = lapack.dpbtrf(np.asfortranarray(ab), lower=0)
+    return info == 0
+
+
+class BandMatrix:
+    """A square banded matrix as returned by :meth:`BeamModel.system`.
+
+    Attributes
+    ----------
+    data : ndarray, shape (n, 28)
+        The band (see the module docstring for the layout).
+    shape : tuple of int
+        ``(n, n)``.
+    """
+
+    __array_priority__ = 100
+
+    def __init__(self, data: np.ndarray) -> None:
+        self.data = data
+        self.shape = (data.shape[0], data.shape[0])
+
+    def __repr__(self) -> str:
+        return f"BandMatrix(n={self.shape[0]}, half_bandwidth={KL})"
+
+    def __matmul__(self, x):
+        x = np.asarray(x, dtype=float)
+        if x.ndim == 1:
+            return matvec(self.data, x)
+        return np.column_stack([matvec(self.data, c) for c in x.T])
+
+    def toarray(self) -> np.ndarray:
+        """Dense copy, shape ``(n, n)``."""
+        return to_dense(self.data)
+
+    def tosparse(self) -> sp.csr_array:
+        """``scipy.sparse.csr_array`` copy."""
+        return to_sparse(self.data)
+
+    def diagonal(self) -> np.ndarray:
+        """Main diagonal, shape ``(n,)``."""
+        return self.data[:, _DIAG].copy()

@@ -1,0 +1,413 @@
+"""Beam definition: material, cross-section, spanwise properties, the beam.
+
+Everything here is a frozen value object in SI units. A :class:`Beam` is the
+complete description that :class:`flexlink.BeamModel` turns into matrices:
+its length, its properties along the span (a table of stations, linearly
+interpolated between them, as blade data comes in practice), the mesh, the
+beam theory and an optional tip mass.
+
+Axes follow the spec: ``x`` along the undeformed neutral axis, ``y`` and
+``z`` the principal axes of the section. ``EI_z`` resists bending in the
+x–y plane (deflection ``v``), ``EI_y`` bending in the x–z plane (``w``);
+``GA_y`` is the effective shear stiffness ``µGA`` for shear along ``y``
+(paired with ``v``), ``GA_z`` for shear along ``z`` (paired with ``w``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _checks
+from .elements import Theory, theory_from_name
+
+
+@dataclass(frozen=True)
+class Material:
+    """Linear elastic isotropic material.
+
+    Parameters
+    ----------
+    E : float
+        Young's modulus, Pa.
+    rho : float
+        Mass density, kg/m³.
+    G : float, optional
+        Shear modulus, Pa. Needed for Timoshenko beams; if omitted and ``nu``
+        is given, ``G = E / (2 (1 + nu))``.
+    nu : float, optional
+        Poisson's ratio, used only to derive ``G`` when ``G`` is omitted.
+    """
+
+    E: float
+    rho: float
+    G: float | None = None
+    nu: float | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "E", _checks.positive("Material.E", self.E))
+        object.__setattr__(self, "rho", _checks.positive("Material.rho", self.rho))
+        if self.nu is not None:
+            nu = _checks.finite("Material.nu", self.nu)
+            if not -1.0 < nu < 0.5:
+                raise ValueError(f"Material.nu must lie in (-1, 0.5), got {nu!r}")
+            object.__setattr__(self, "nu", nu)
+        if self.G is not None:
+            object.__setattr__(self, "G", _checks.positive("Material.G", self.G))
+        elif self.nu is not None:
+            object.__setattr__(self, "G", self.E / (2.0 * (1.0 + self.nu)))
+
+
+def _cowper_rectangle(nu: float) -> float:
+    return 10.0 * (1.0 + nu) / (12.0 + 11.0 * nu)
+
+
+def _cowper_tube(nu: float, m: float) -> float:
+    # Cowper (1966), hollow circle with m = inner/outer diameter.
+    q = (1.0 + m * m) ** 2
+    return 6.0 * (1.0 + nu) * q / ((7.0 + 6.0 * nu) * q + (20.0 + 12.0 * nu) * m * m)
+
+
+@dataclass(frozen=True)
+class Section:
+    """Cross-section geometry.
+
+    Parameters
+    ----------
+    A : float
+        Area, m².
+    Iy, Iz : float
+        Second moments of area about the section's principal axes ``y`` and
+        ``z``, m⁴. ``Iz`` governs bending in the x–y plane (``v``).
+    shear_factor : float
+        Timoshenko shear coefficient ``µ`` (both directions), default 5/6.
+    J : float, optional
+        St. Venant torsion constant, m⁴ (kept for the torsion extension).
+    """
+
+    A: float
+    Iy: float
+    Iz: float
+    shear_factor: float = 5.0 / 6.0
+    J: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("A", "Iy", "Iz", "shear_factor"):
+            object.__setattr__(self, name, _checks.positive(f"Section.{name}", getattr(self, name)))
+        if self.J is not None:
+            object.__setattr__(self, "J", _checks.positive("Section.J", self.J))
+
+    @classmethod
+    def rectangle(cls, b: float, h: float, *, shear_factor: float | None = None,
+                  nu: float | None = None) -> Section:
+        """Solid rectangle, side ``b`` along ``y`` and side ``h`` along ``z`` (m).
+
+        The shear factor is ``shear_factor`` if given, else Cowper's
+        ``10(1+ν)/(12+11ν)`` if ``nu`` is given, else 5/6.
+        """
+        b = _checks.positive("b", b)
+        h = _checks.positive("h", h)
+        if shear_factor is None:
+            shear_factor = 5.0 / 6.0 if nu is None else _cowper_rectangle(nu)
+        a, c = max(b, h), min(b, h)
+        J = a * c**3 * (1.0 / 3.0 - 0.21 * (c / a) * (1.0 - c**4 / (12.0 * a**4)))
+        return cls(A=b * h, Iy=b * h**3 / 12.0, Iz=h * b**3 / 12.0,
+                   shear_factor=shear_factor, J=J)
+
+    @classmethod
+    def circle(cls, d: float, *, shear_factor: float | None = None,
+               nu: float | None = None) -> Section:
+        """Solid circle of diameter ``d`` (m).
+
+        The shear factor is ``shear_factor`` if given, else Cowper's
+        ``6(1+ν)/(7+6ν)`` if ``nu`` is given, else 9/10.
+        """
+        d = _checks.positive("d", d)
+        if shear_factor is None:
+            shear_factor = 0.9 if nu is None else _cowper_tube(nu, 0.0)
+        inertia = math.pi * d**4 / 64.0
+        return cls(A=math.pi * d**2 / 4.0, Iy=inertia, Iz=inertia,
+                   shear_factor=shear_factor, J=2.0 * inertia)
+
+    @classmethod
+    def tube(cls, d_outer: float, thickness: float, *, shear_factor: float | None = None,
+             nu: float = 0.3) -> Section:
+        """Circular tube of outer diameter ``d_outer`` and wall ``thickness`` (m).
+
+        The shear factor is ``shear_factor`` if given, else Cowper's value for
+        a hollow circle at Poisson's ratio ``nu`` (default 0.3).
+        """
+        d_outer = _checks.positive("d_outer", d_outer)
+        thickness = _checks.positive("thickness", thickness)
+        if not thickness < 0.5 * d_outer:
+            raise ValueError(
+                f"thickness must be < d_outer/2 = {0.5 * d_outer!r} (use Section.circle for a "
+                f"solid bar), got {thickness!r}"
+            )
+        d_inner = d_outer - 2.0 * thickness
+        if shear_factor is None:
+            shear_factor = _cowper_tube(nu, d_inner / d_outer)
+        inertia = math.pi * (d_outer**4 - d_inner**4) / 64.0
+        return cls(A=math.pi * (d_outer**2 - d_inner**2) / 4.0, Iy=inertia, Iz=inertia,
+                   shear_factor=shear_factor, J=2.0 * inertia)
+
+
+_PROPERTY_NAMES = ("EA", "EI_y", "EI_z", "rhoA", "rhoI_y", "rhoI_z", "GA_y", "GA_z", "E")
+
+
+@dataclass(frozen=True)
+class SpanProperties:
+    """Section properties at stations along the span, linear in between.
+
+    All arrays have one entry per station (shape ``(n_stations,)``).
+
+    Parameters
+    ----------
+    station : array
+        Positions along the span, m, strictly increasing from 0 (the root)
+        to the beam length.
+    EA, EI_y, EI_z : array
+        Axial stiffness (N) and bending stiffnesses (N·m²).
+    rhoA : array
+        Mass per unit length, kg/m.
+    rhoI_y, rhoI_z : array
+        Rotary inertia per unit length, kg·m (Timoshenko rotary inertia).
+    GA_y, GA_z : array or None
+        Effective shear stiffnesses ``µGA``, N; required for Timoshenko.
+    E : array or None
+        Young's modulus for stress recovery, Pa; optional.
+    """
+
+    station: np.ndarray
+    EA: np.ndarray
+    EI_y: np.ndarray
+    EI_z: np.ndarray
+    rhoA: np.ndarray
+    rhoI_y: np.ndarray
+    rhoI_z: np.ndarray
+    GA_y: np.ndarray | None = None
+    GA_z: np.ndarray | None = None
+    E: np.ndarray | None = None
+    _tail_mass: np.ndarray = field(init=False, repr=False, compare=False)
+    _tail_moment: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        x = _checks.array1d("station", self.station)
+        if x.size < 2:
+            raise ValueError(f"station must hold at least 2 stations (root and tip), got {x.size}")
+        if x[0] != 0.0:
+            raise ValueError(f"station must start at 0 (the root), got station[0] = {x[0]!r}; "
+                             "subtract the root position from every station")
+        steps = np.diff(x)
+        if np.any(steps <= 0.0):
+            i = int(np.argmax(steps <= 0.0))
+            kind = "duplicate" if steps[i] == 0.0 else "unsorted"
+            raise ValueError(
+                f"station must be strictly increasing; {kind} stations at index {i} and {i + 1} "
+                f"({x[i]!r}, {x[i + 1]!r}): sort the table and merge duplicate rows"
+            )
+        object.__setattr__(self, "station", x)
+        for name in _PROPERTY_NAMES:
+            value = getattr(self, name)
+            if value is None:
+                continue
+            allow_zero = name in ("rhoI_y", "rhoI_z")
+            arr = _checks.array1d(name, value, size=x.size, positive_values=True,
+                                  allow_zero=allow_zero)
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
+        # Tail integrals at the stations, exact for piecewise-linear rhoA:
+        # n1(x_k) = int_{x_k}^L rhoA, n2(x_k) = int_{x_k}^L rhoA eta (Simpson is exact there).
+        f0, f1 = self.rhoA[:-1], self.rhoA[1:]
+        seg_mass = 0.5 * steps * (f0 + f1)
+        xm = 0.5 * (x[:-1] + x[1:])
+        seg_moment = steps / 6.0 * (f0 * x[:-1] + 2.0 * (f0 + f1) * xm + f1 * x[1:])
+        object.__setattr__(self, "_tail_mass", np.append(np.cumsum(seg_mass[::-1])[::-1], 0.0))
+        object.__setattr__(self, "_tail_moment",
+                           np.append(np.cumsum(seg_moment[::-1])[::-1], 0.0))
+
+    @property
+    def length(self) -> float:
+        """Span length, m."""
+        return float(self.station[-1])
+
+    def at(self, name: str, x) -> np.ndarray:
+        """Property ``name`` linearly interpolated at positions ``x`` (any shape), SI units."""
+        values = getattr(self, name)
+        if values is None:
+            raise ValueError(f"property {name!r} is not given in this table")
+        return np.interp(x, self.station, values)
+
+    def tail_integrals(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """Return ``(∫ₓᴸ ρA dη, ∫ₓᴸ ρA η dη)`` at positions ``x`` (exact, piecewise linear).
+
+        Units kg and kg·m; the shapes follow ``x``.
+        """
+        x = np.asarray(x, dtype=float)
+        xs = self.station
+        k = np.clip(np.searchsorted(xs, x, side="right") - 1, 0, xs.size - 2)
+        x_next = xs[k + 1]
+        f = np.interp(x, xs, self.rhoA)
+        f_next = self.rhoA[k + 1]
+        h = x_next - x
+        mid = 0.5 * (x + x_next)
+        part_mass = 0.5 * h * (f + f_next)
+        part_moment = h / 6.0 * (f * x + 2.0 * (f + f_next) * mid + f_next * x_next)
+        return part_mass + self._tail_mass[k + 1], part_moment + self._tail_moment[k + 1]
+
+
+def _node_positions(length: float, n_elements, nodes) -> np.ndarray:
+    if nodes is not None:
+        xn = _checks.array1d("nodes", nodes)
+        if xn.size < 2 or xn[0] != 0.0 or not math.isclose(xn[-1], length, rel_tol=1e-12):
+            raise ValueError(f"nodes must run from 0 to the beam length {length!r} "
+                             f"(got {xn[:1].tolist()} ... {xn[-1:].tolist()})")
+        if np.any(np.diff(xn) <= 0.0):
+            raise ValueError("nodes must be strictly increasing")
+        xn = xn.copy()
+        xn[-1] = length
+        return xn
+    if isinstance(n_elements, bool) or not isinstance(n_elements, (int, np.integer)):
+        raise ValueError(f"n_elements must be an integer >= 1, got {n_elements!r}")
+    if n_elements < 1:
+        raise ValueError(f"n_elements must be >= 1, got {n_elements!r}")
+    return np.linspace(0.0, length, int(n_elements) + 1)
+
+
+@dataclass(frozen=True)
+class Beam:
+    """A straight beam clamped at its root (x = 0), free at its tip (x = L).
+
+    Build one with :meth:`Beam.uniform` or :meth:`Beam.from_table`.
+
+    Attributes
+    ----------
+    properties : SpanProperties
+        Section properties along the span.
+    nodes : ndarray, shape (n_elements + 1,)
+        Node positions, m, from 0 to ``length``.
+    theory : Theory
+        The beam theory (``EulerBernoulli`` or ``Timoshenko``).
+    tip_mass : float
+        Point mass at the tip, kg.
+    """
+
+    properties: SpanProperties
+    nodes: np.ndarray
+    theory: Theory
+    tip_mass: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.properties, SpanProperties):
+            raise ValueError("properties must be a SpanProperties table")
+        theory = self.theory
+        if isinstance(theory, str):
+            theory = theory_from_name(theory)
+        elif not isinstance(theory, Theory):
+            raise ValueError(f"theory must be 'euler-bernoulli', 'timoshenko' or a Theory, "
+                             f"got {theory!r}")
+        object.__setattr__(self, "theory", theory)
+        object.__setattr__(self, "tip_mass", _checks.positive("tip_mass", self.tip_mass,
+                                                              allow_zero=True))
+        nodes = _node_positions(self.properties.length, None, self.nodes)
+        nodes.setflags(write=False)
+        object.__setattr__(self, "nodes", nodes)
+        if theory.needs_shear and (self.properties.GA_y is None or self.properties.GA_z is None):
+            raise ValueError("theory='timoshenko' needs shear stiffnesses GA_y and GA_z: give "
+                             "Material.G (or nu) for Beam.uniform, or GA_y/GA_z in the table")
+
+    @property
+    def length(self) -> float:
+        """Beam length, m."""
+        return self.properties.length
+
+    @property
+    def n_elements(self) -> int:
+        """Number of finite elements."""
+        return self.nodes.size - 1
+
+    @property
+    def mass(self) -> float:
+        """Total mass including the tip mass, kg."""
+        return float(self.properties.tail_integrals(0.0)[0]) + self.tip_mass
+
+    @classmethod
+    def uniform(cls, length: float, material: Material, section: Section, *,
+                n_elements: int = 20, theory: str | Theory = "euler-bernoulli",
+                tip_mass: float = 0.0) -> Beam:
+        """A prismatic beam of one material.
+
+        Parameters
+        ----------
+        length : float
+            Length, m.
+        material : Material
+        section : Section
+        n_elements : int
+            Number of equal elements (>= 1).
+        theory : {"euler-bernoulli", "timoshenko"} or Theory
+        tip_mass : float
+            Point mass at the tip, kg (>= 0).
+        """
+        length = _checks.positive("length", length)
+        if not isinstance(material, Material):
+            raise ValueError(f"material must be a flexlink.Material, got {material!r}")
+        if not isinstance(section, Section):
+            raise ValueError(f"section must be a flexlink.Section, got {section!r}")
+        E, rho, G = material.E, material.rho, material.G
+        shear = None if G is None else section.shear_factor * G * section.A
+        props = SpanProperties(
+            station=[0.0, length],
+            EA=E * section.A, EI_y=E * section.Iy, EI_z=E * section.Iz,
+            rhoA=rho * section.A, rhoI_y=rho * section.Iy, rhoI_z=rho * section.Iz,
+            GA_y=shear, GA_z=shear, E=E,
+        )
+        return cls(props, _node_positions(length, n_elements, None), theory, tip_mass)
+
+    @classmethod
+    def from_table(cls, station, *, EA, EI_y, EI_z, rhoA, rhoI_y=None, rhoI_z=None,
+                   GA_y=None, GA_z=None, E=None, n_elements: int = 20, nodes=None,
+                   theory: str | Theory = "euler-bernoulli", tip_mass: float = 0.0) -> Beam:
+        """A beam from a table of spanwise properties (linear between stations).
+
+        Parameters
+        ----------
+        station : array, shape (n_stations,)
+            Stations, m, strictly increasing from 0 to the length.
+        EA, EI_y, EI_z, rhoA : array or float
+            Properties at the stations (a scalar means constant), SI units.
+        rhoI_y, rhoI_z : array or float, optional
+            Rotary inertias per length, kg·m. Default ``rhoA·EI/EA`` (a
+            homogeneous section).
+        GA_y, GA_z : array or float, optional
+            Shear stiffnesses ``µGA``, N (required for Timoshenko).
+        E : array or float, optional
+            Young's modulus for stress recovery, Pa.
+        n_elements : int
+            Number of equal elements, unless ``nodes`` is given.
+        nodes : array, optional
+            Explicit node positions, m, from 0 to the length.
+        theory : {"euler-bernoulli", "timoshenko"} or Theory
+        tip_mass : float
+            Point mass at the tip, kg.
+        """
+        x = _checks.array1d("station", station)
+        n = x.size
+
+        def col(name, value):
+            return None if value is None else _checks.array1d(name, value, size=n)
+
+        EA_, EI_y_, EI_z_, rhoA_ = (col("EA", EA), col("EI_y", EI_y), col("EI_z", EI_z),
+                                    col("rhoA", rhoA))
+        if rhoI_y is None:
+            rhoI_y = rhoA_ * EI_y_ / EA_
+        if rhoI_z is None:
+            rhoI_z = rhoA_ * EI_z_ / EA_
+        props = SpanProperties(
+            station=x, EA=EA_, EI_y=EI_y_, EI_z=EI_z_, rhoA=rhoA_,
+            rhoI_y=col("rhoI_y", rhoI_y), rhoI_z=col("rhoI_z", rhoI_z),
+            GA_y=col("GA_y", GA_y), GA_z=col("GA_z", GA_z), E=col("E", E),
+        )
+        return cls(props, _node_positions(props.length, n_elements, nodes), theory, tip_mass)

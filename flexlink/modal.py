@@ -1,0 +1,281 @@
+"""Natural frequencies of the beam while it moves (Eqs. 108–109).
+
+With ``d = X e^{λt}`` and the applied forces and angular acceleration
+dropped, ``(λ² M + λ C + K) X = 0``: a gyroscopic quadratic eigenproblem.
+It is solved as the first-order problem ``A z = λ B z`` with
+``z = (X, λX)``, ``A = [[0, I], [−K, −C]]``, ``B = [[I, 0], [0, M]]``, in
+shift-invert form: ``(A − σB)⁻¹ B z = z / (λ − σ)``. Applying that operator
+costs one banded solve with ``Q(σ) = σ²M + σC + K`` and two banded products,
+so the few lowest modes of a large model come from a Krylov method
+(ARPACK) without ever forming a dense matrix; small models, or requests for
+most of the spectrum, use a dense eigensolve of the same operator.
+
+Stability: each mode reports ``growth = Re λ``; a mode with ``growth > 0``
+grows in time (divergence when its frequency is 0, flutter otherwise).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse.linalg as spla
+from scipy.linalg import blas, lapack
+
+from . import banded as bd
+from .dofs import DofMap
+from .model import BeamModel
+from .state import SupportState
+
+#: Relative size of a real part below which a mode counts as neutrally stable:
+#: round-off in λ from the shift-invert solve is ~1e-13 |λ| for the modes returned.
+STABILITY_TOLERANCE = 1e-8
+#: Largest state-space size solved densely when ``n`` modes are asked for.
+DENSE_LIMIT = 48
+
+
+@dataclass(frozen=True)
+class Modes:
+    """Modes of a beam model in one support state, ascending in frequency.
+
+    Attributes
+    ----------
+    omega : ndarray, shape (n,)
+        Natural (damped) frequencies ``|Im λ|``, rad/s, ascending.
+    growth : ndarray, shape (n,)
+        Growth rates ``Re λ``, 1/s; > 0 means the mode grows (unstable).
+    eigenvalues : ndarray of complex, shape (n,)
+        ``λ`` with ``Im λ >= 0``.
+    shapes : ndarray of complex, shape (n, n_dof)
+        Mode shapes in the free DOFs, each scaled to unit largest entry.
+    dofs : DofMap
+        The DOF numbering of the shapes.
+    """
+
+    omega: np.ndarray
+    growth: np.ndarray
+    eigenvalues: np.ndarray
+    shapes: np.ndarray
+    dofs: DofMap
+
+    def __len__(self) -> int:
+        return self.omega.size
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        """Natural frequencies in Hz, shape (n,)."""
+        return self.omega / (2.0 * np.pi)
+
+    @property
+    def unstable(self) -> np.ndarray:
+        """Boolean mask of the growing modes, shape (n,)."""
+        scale = np.maximum(np.abs(self.eigenvalues), 1e-300)
+        return self.growth > STABILITY_TOLERANCE * scale
+
+    @property
+    def stable(self) -> bool:
+        """``True`` when none of the returned modes grows."""
+        return not bool(np.any(self.unstable))
+
+    def shape(self, k: int, name: str) -> np.ndarray:
+        """Mode ``k``'s DOF ``name`` at every node (root included), complex, shape (n_nodes,)."""
+        return self.dofs.nodal(self.shapes[k])[:, self.dofs.local(name)]
+
+    def fraction(self, name: str) -> np.ndarray:
+        """Share of each mode's translational amplitude in field ``name`` (``"s"``, ``"v"``, ``"w"``).
+
+        ``Σ|X_name|² / Σ(|X_s|² + |X_v|² + |X_w|²)`` over the nodes; shape (n,).
+        Tells an axial mode (``fraction("s") ≈ 1``) from a bending one.
+        """
+        if name not in ("s", "v", "w"):
+            raise ValueError(f"name must be 's', 'v' or 'w', got {name!r}")
+        nodal = np.abs(self.dofs.nodal(self.shapes)) ** 2
+        part = {f: nodal[..., self.dofs.local(f)].sum(axis=-1) for f in ("s", "v", "w")}
+        total = part["s"] + part["v"] + part["w"]
+        return part[name] / np.where(total > 0, total, 1.0)
+
+
+def modes(model: BeamModel, state: SupportState | None = None, n: int | None = 6, *,
+          shift: float = 0.0, method: str = "auto") -> Modes:
+    """Natural frequencies, growth rates and mode shapes of ``model`` in ``state``.
+
+    Parameters
+    ----------
+    model : BeamModel
+    state : SupportState, optional
+        Support state (default at rest). Its ``alpha`` and applied loads are
+        dropped (Eq. 109); ``omega`` and the axial acceleration (centrifugal
+        and motion-induced stiffness, Coriolis) are kept.
+    n : int or None
+        Number of modes, lowest first; ``None`` for all ``n_dof`` modes.
+    shift : float
+        Real shift ``σ`` of the shift-invert solve: modes nearest ``σ`` are
+        found (default 0: the lowest).
+    method : {"auto", "sparse", "dense"}
+        ``"sparse"``: ARPACK on the shift-invert operator; ``"dense"``: full
+        eigensolve of it; ``"auto"`` picks dense for small problems.
+
+    Returns
+    -------
+    Modes
+    """
+    if not isinstance(model, BeamModel):
+        raise ValueError(f"model must be a flexlink.BeamModel, got {type(model).__name__}")
+    state = SupportState() if state is None else state
+    N = model.n_dof
+    if n is None:
+        n = N
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= N:
+        raise ValueError(f"n must be an integer in 1..{N} (the model's DOF count) or None, "
+                         f"got {n!r}")
+    if method not in ("auto", "sparse", "dense"):
+        raise ValueError(f"method must be 'auto', 'sparse' or 'dense', got {method!r}")
+    sigma = float(shift)
+    M = model.mass_band
+    C = model.damping_band(state)
+    K = model.stiffness_band(state, include_alpha=False)
+    Q = sigma * sigma * M + sigma * C + K if sigma else K
+    lu, piv, info = bd.factor(Q)
+    if info != 0:  # exactly singular at the shift (a divergence point): move off it
+        diag = bd.KL + bd.KU
+        sigma += 1e-7 * np.sqrt(np.abs(K[:, diag]).max() / np.abs(M[:, diag]).max())
+        lu, piv, info = bd.factor(sigma * sigma * M + sigma * C + K)
+    operator = _ShiftInvert(M, C + sigma * M, lu, piv, sigma, _frequency_scale(M, K, lu, piv))
+    k = 2 * n  # two roots per mode
+    while True:
+        if method == "dense" or k >= N or (method == "auto" and 2 * N <= DENSE_LIMIT):
+            theta, Z = np.linalg.eig(operator.dense())
+        else:
+            theta, Z = _arnoldi(operator.apply, operator.start_vector(), k)
+        keep = np.abs(theta) > 0.0
+        found = _collect(sigma + 1.0 / theta[keep], Z[:N, keep], n, model.dofs)
+        if len(found) == n or k >= N:
+            return found
+        k += 2  # the k-th and (k+1)-th roots belonged to different modes: ask for more
+
+
+def _frequency_scale(M, K, lu, piv) -> float:
+    """Rough lowest frequency, ``√(vᵀKv / vᵀMv)`` for ``v = Q⁻¹ M 1``.
+
+    The state is scaled as ``z = (X, λX/γ)`` with this ``γ``, so that both
+    halves of the wanted eigenvectors are of one size: unscaled, the second
+    half is ``|λ|`` times the first, the operator is far from normal and the
+    Ritz residuals no longer bound the eigenvalue errors.
+    """
+    v = bd.solve(lu, piv, bd.matvec(M, np.ones(M.shape[0])))
+    num, den = abs(v @ bd.matvec(K, v)), v @ bd.matvec(M, v)
+    return math.sqrt(num / den) if num > 0 and den > 0 else 1.0
+
+
+class _ShiftInvert:
+    """``(A − σB)⁻¹ B`` of the first-order form, applied by banded products and one solve.
+
+    For ``z = (z1, z2)`` it returns ``(a, z1 + σa)`` with
+    ``a = −Q(σ)⁻¹ ((C + σM) z1 + M z2)``, ``Q(σ) = σ²M + σC + K``.
+    """
+
+    def __init__(self, M, CsM, lu, piv, sigma, gamma=1.0):
+        self.N = M.shape[0]
+        self._M, self._CsM = M, CsM
+        self._nM, self._nCsM = (-gamma * M).T, (-CsM).T
+        self._lu, self._piv, self._sigma = lu, piv, sigma
+        self.gamma = gamma
+
+    def apply(self, z: np.ndarray) -> np.ndarray:
+        N, kl, ku = self.N, bd.KL, bd.KU
+        # The BLAS/LAPACK wrappers are called directly: at tens of DOFs the
+        # argument checks of the convenience functions cost more than the work.
+        rhs = blas.dgbmv(N, N, kl, ku + kl, 1.0, self._nCsM, z[:N])
+        rhs = blas.dgbmv(N, N, kl, ku + kl, 1.0, self._nM, z[N:], beta=1.0, y=rhs,
+                         overwrite_y=1)
+        a = lapack.dgbtrs(self._lu, kl, ku, rhs, self._piv, overwrite_b=1)[0]
+        out = np.empty(2 * N)
+        out[:N] = a
+        out[N:] = z[:N]
+        if self._sigma:
+            out[N:] += self._sigma * a
+        out[N:] *= 1.0 / self.gamma
+        return out
+
+    def dense(self) -> np.ndarray:
+        N = self.N
+        Md, Cd = bd.to_dense(self._M), bd.to_dense(self._CsM)
+        top = -bd.solve(self._lu, self._piv, np.hstack([Cd, self.gamma * Md]))
+        bottom = (np.hstack([np.eye(N), np.zeros((N, N))]) + self._sigma * top) / self.gamma
+        return np.vstack([top, bottom])
+
+    def start_vector(self) -> np.ndarray:
+        # Fixed seed: the same model and state give the same numbers every run.
+        return np.random.default_rng(12345).standard_normal(2 * self.N)
+
+
+def _arnoldi(apply, v0: np.ndarray, k: int, tol: float = 1e-13):
+    """The ``k`` eigenvalues of largest modulus of the operator ``apply``, and eigenvectors.
+
+    Plain Arnoldi with classical Gram–Schmidt and a second pass where the
+    DGKS test finds cancellation; its Ritz pairs are checked every few steps
+    by the residual ``|h_{m+1,m}| |e_mᵀ y|`` against ``tol · |θ|``.
+    Shift-invert makes the wanted eigenvalues the outermost ones, so a basis
+    of about 2.5 k vectors converges them without restarts: at tens of DOFs
+    this is several times faster than ARPACK's reverse-communication loop.
+    If it has not converged by ``m_max`` vectors it hands over to ARPACK.
+    """
+    dim = v0.size
+    m_max = min(dim - 1, max(6 * k + 20, 80))
+    V = np.empty((m_max + 1, dim))
+    H = np.zeros((m_max + 1, m_max))
+    V[0] = v0 / math.sqrt(v0 @ v0)
+    check = min(m_max, 2 * k + 8)
+    for j in range(m_max):
+        w = apply(V[j])
+        basis = V[: j + 1]
+        norm_w = math.sqrt(w @ w)
+        h = basis @ w
+        w -= h @ basis
+        beta = math.sqrt(w @ w)
+        if beta < 0.717 * norm_w:  # DGKS criterion: cancellation, orthogonalise again
+            h2 = basis @ w
+            w -= h2 @ basis
+            h += h2
+            beta = math.sqrt(w @ w)
+        H[: j + 1, j] = h
+        H[j + 1, j] = beta
+        m = j + 1
+        breakdown = beta <= 1e-14 * norm_w
+        if m >= check or breakdown:
+            theta, Y = np.linalg.eig(H[:m, :m])
+            top = np.argsort(-np.abs(theta))[:k]
+            resid = beta * np.abs(Y[m - 1, top])
+            if breakdown or np.all(resid <= tol * np.abs(theta[top])):
+                return theta[top], V[:m].T @ Y[:, top]
+            check = m + 6
+        if breakdown:
+            break
+        V[j + 1] = w / beta
+    op = spla.LinearOperator((dim, dim), matvec=apply, dtype=float)
+    return spla.eigs(op, k=k, which="LM", v0=v0, tol=tol, ncv=min(dim, 3 * k + 10))
+
+
+def _collect(lam: np.ndarray, X: np.ndarray, n: int, dofs: DofMap) -> Modes:
+    """Group eigenvalues into modes: conjugate pairs, or pairs of real roots."""
+    scale = np.abs(lam)
+    is_real = np.abs(lam.imag) <= 1e-10 * np.maximum(scale, 1e-300)
+    pos = np.flatnonzero(~is_real & (lam.imag > 0))
+    reals = np.flatnonzero(is_real)
+    # A second-order system has two roots per mode: for real roots (divergence,
+    # overdamping) pair them in order of magnitude and report the larger real part.
+    reals = reals[np.lexsort((-lam[reals].real, np.abs(lam[reals])))]
+    chosen = list(pos) + list(reals[0::2])
+    lam_c = lam[chosen]
+    lam_c = np.where(np.isin(chosen, reals), lam_c.real + 0j, lam_c)
+    X_c = X[:, chosen]
+    order = np.lexsort((-lam_c.real, np.abs(lam_c.imag)))[:n]
+    lam_c, X_c = lam_c[order], X_c[:, order]
+    shapes = X_c.T.copy()
+    for i, x in enumerate(shapes):
+        j = int(np.argmax(np.abs(x)))
+        if abs(x[j]) > 0:
+            shapes[i] = x / x[j]
+    return Modes(omega=np.abs(lam_c.imag), growth=lam_c.real, eigenvalues=lam_c,
+                 shapes=shapes, dofs=dofs)

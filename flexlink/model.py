@@ -1,0 +1,294 @@
+"""The assembled beam model: constant components, combined per support state.
+
+``BeamModel(beam)`` integrates and assembles every constant component matrix
+of the spec once (banded storage, root clamped). For a
+:class:`~flexlink.SupportState` it then returns the step's ``M, C, K, F``
+(Eqs. 63, 94, 101) as linear combinations of those components with a
+handful of scalars of the motion::
+
+    C = 2 Σᵢ ωᵢ Gᵢ
+    K = K_e + Σᵢ αᵢ Gᵢ + Σᵢⱼ ωᵢωⱼ Pᵢⱼ − |ω|² M_t − Ā_Ox K_N1 + (ω_y²+ω_z²) K_N2
+    F = −Σᵢ Ā_Oi f⁰ᵢ + (ω_y²+ω_z²) f¹_s − (α_z+ω_xω_y) f¹_v − (ω_xω_z−α_y) f¹_w
+
+It knows nothing of time or of any multibody engine.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _checks
+from . import banded as bd
+from .assembly import FIELDS, element_shapes, gauss_points, integrate, shear_parameters
+from .beam import Beam
+from .dofs import DofMap
+from .state import SupportState
+
+#: Order of the stiffness components in :attr:`BeamModel.stiffness_stack`.
+STIFFNESS_COMPONENTS = ("K_e", "G_x", "G_y", "G_z", "Q_xx", "Q_yy", "Q_zz", "Q_xy", "Q_xz",
+                        "Q_yz", "K_N1", "K_N2")
+#: Order of the load components in :attr:`BeamModel.load_stack`.
+LOAD_COMPONENTS = ("f0_s", "f0_v", "f0_w", "f1_s", "f1_v", "f1_w")
+
+
+@dataclass(frozen=True)
+class System:
+    """The semi-discrete system ``M d̈ + C ḋ + K d = F`` for one support state.
+
+    ``M``, ``C``, ``K`` are :class:`~flexlink.banded.BandMatrix` (``.toarray()``,
+    ``.tosparse()``, ``@``); ``F`` has shape ``(n_free,)``.
+    """
+
+    M: bd.BandMatrix
+    C: bd.BandMatrix
+    K: bd.BandMatrix
+    F: np.ndarray
+
+
+def stiffness_coefficients(state: SupportState, *, motion_induced_stiffness: bool = True,
+                           include_alpha: bool = True) -> np.ndarray:
+    """Scalars multiplying :data:`STIFFNESS_COMPONENTS` for ``state``, shape (12,)."""
+    wx, wy, wz = state.omega
+    ax, ay, az = state.alpha if include_alpha else (0.0, 0.0, 0.0)
+    a_x = state.effective_acceleration[0]
+    on = 1.0 if motion_induced_stiffness else 0.0
+    return np.array([1.0, ax, ay, az, wx * wx, wy * wy, wz * wz, wx * wy, wx * wz, wy * wz,
+                     -on * a_x, on * (wy * wy + wz * wz)])
+
+
+def load_coefficients(state: SupportState) -> np.ndarray:
+    """Scalars multiplying :data:`LOAD_COMPONENTS` for ``state``, shape (6,)."""
+    wx, wy, wz = state.omega
+    ax, ay, az = state.alpha
+    a = state.effective_acceleration
+    return np.array([-a[0], -a[1], -a[2], wy * wy + wz * wz, -(az + wx * wy),
+                     -(wx * wz - ay)])
+
+
+class BeamModel:
+    """Finite-element model of a clamped flexible link on a moving support.
+
+    Parameters
+    ----------
+    beam : Beam
+        The beam definition.
+    motion_induced_stiffness : bool
+        Keep the axial-force (motion-induced) stiffness ``K_N1``, ``K_N2``
+        of the stretch formulation (default). ``False`` gives the
+        conventional linear Cartesian model that the paper argues against.
+
+    Attributes
+    ----------
+    dofs : DofMap
+        Free-DOF numbering (node-major, root clamped).
+    n_dof : int
+        Number of free DOFs, ``5 · n_elements``.
+    mass_band : ndarray, shape (n_dof, 28)
+        ``M`` (translational plus rotary inertia), banded.
+    translational_mass_band : ndarray, shape (n_dof, 28)
+        ``M_t``, banded.
+    stiffness_stack : ndarray, shape (12, n_dof, 28)
+        The components :data:`STIFFNESS_COMPONENTS`, banded.
+    load_stack : ndarray, shape (6, n_dof)
+        The load vectors :data:`LOAD_COMPONENTS`.
+    """
+
+    def __init__(self, beam: Beam, *, motion_induced_stiffness: bool = True) -> None:
+        if not isinstance(beam, Beam):
+            raise ValueError(f"beam must be a flexlink.Beam, got {beam!r}")
+        self.beam = beam
+        self.motion_induced_stiffness = bool(motion_induced_stiffness)
+        self.dofs = DofMap(beam.theory.dof_names, beam.nodes.size)
+        self.n_dof = self.dofs.n_free
+        self._assembler = bd.Assembler(self.dofs.element_free_indices(), self.n_dof)
+        el = integrate(beam)
+        P = el.P
+        M_t = P["s", "s"] + P["v", "v"] + P["w", "w"]
+        components = {
+            "K_e": el.K_e,
+            "G_x": P["w", "v"] - P["v", "w"],
+            "G_y": P["s", "w"] - P["w", "s"],
+            "G_z": P["v", "s"] - P["s", "v"],
+            "Q_xx": P["s", "s"] - M_t,
+            "Q_yy": P["v", "v"] - M_t,
+            "Q_zz": P["w", "w"] - M_t,
+            "Q_xy": P["s", "v"] + P["v", "s"],
+            "Q_xz": P["s", "w"] + P["w", "s"],
+            "Q_yz": P["v", "w"] + P["w", "v"],
+            "K_N1": el.K_N1,
+            "K_N2": el.K_N2,
+        }
+        n = self.n_dof
+        self.stiffness_stack = np.empty((len(STIFFNESS_COMPONENTS), n, bd.LDAB))
+        for k, name in enumerate(STIFFNESS_COMPONENTS):
+            self.stiffness_stack[k] = self._assembler.matrix(components[name])
+        self.translational_mass_band = self._assembler.matrix(M_t)
+        self.mass_band = self._assembler.matrix(M_t + el.M_rot)
+        self.load_stack = np.empty((len(LOAD_COMPONENTS), n))
+        for k, name in enumerate(LOAD_COMPONENTS):
+            kind, field = name.split("_")
+            source = el.f0 if kind == "f0" else el.f1
+            self.load_stack[k] = self._assembler.vector(source[field])
+        self._flat_stiffness = self.stiffness_stack.reshape(len(STIFFNESS_COMPONENTS), -1)
+        self._gyro_flat = self._flat_stiffness[1:4]
+        self._phi = shear_parameters(beam)
+        self._csr_patterns: dict[int, bd.CsrPattern] = {}
+
+    def csr_pattern(self, blocks: int = 1) -> bd.CsrPattern:
+        """CSR layout of ``blocks`` bands side by side (cached; for sparse products)."""
+        if blocks not in self._csr_patterns:
+            self._csr_patterns[blocks] = bd.CsrPattern(self.n_dof, blocks)
+        return self._csr_patterns[blocks]
+
+    def __repr__(self) -> str:
+        b = self.beam
+        return (f"BeamModel({b.theory.name}, L={b.length:g} m, {b.n_elements} elements, "
+                f"{self.n_dof} DOFs, motion_induced_stiffness={self.motion_induced_stiffness})")
+
+    # ------------------------------------------------------------------ system
+    def _check_state(self, state) -> SupportState:
+        if not isinstance(state, SupportState):
+            raise ValueError(f"state must be a flexlink.SupportState, got {type(state).__name__}; "
+                             "build one with fl.SupportState(omega=[...], ...)")
+        return state
+
+    def stiffness_band(self, state: SupportState, *, include_alpha: bool = True) -> np.ndarray:
+        """``K`` for ``state`` as a band ``(n_dof, 28)`` (unsymmetric when ``α ≠ 0``)."""
+        c = stiffness_coefficients(self._check_state(state),
+                                   motion_induced_stiffness=self.motion_induced_stiffness,
+                                   include_alpha=include_alpha)
+        return (c @ self._flat_stiffness).reshape(self.n_dof, bd.LDAB)
+
+    def damping_band(self, state: SupportState) -> np.ndarray:
+        """Gyroscopic ``C = 2 Σ ωᵢ Gᵢ`` for ``state`` as a band ``(n_dof, 28)`` (skew)."""
+        w = 2.0 * self._check_state(state).omega
+        return (w @ self._gyro_flat).reshape(self.n_dof, bd.LDAB)
+
+    def force(self, state: SupportState) -> np.ndarray:
+        """Load vector ``F`` of the rigid motion for ``state``, shape ``(n_dof,)``."""
+        return load_coefficients(self._check_state(state)) @ self.load_stack
+
+    def system(self, state: SupportState, load=None) -> System:
+        """The step's ``M, C, K, F`` for ``state`` (Eqs. 63, 94, 101).
+
+        Parameters
+        ----------
+        state : SupportState
+        load : array, shape (n_dof,), optional
+            Applied loads ``F_p`` added to ``F`` (see :meth:`tip_load`,
+            :meth:`distributed_load`).
+        """
+        F = self.force(state)
+        if load is not None:
+            F = F + _checks.dof_vector("load", load, self.n_dof)
+        return System(M=bd.BandMatrix(self.mass_band.copy()),
+                      C=bd.BandMatrix(self.damping_band(state)),
+                      K=bd.BandMatrix(self.stiffness_band(state)), F=F)
+
+    def static(self, state: SupportState | None = None, load=None) -> np.ndarray:
+        """Static deflection ``K⁻¹ F`` under a (steady) support state and loads, shape (n_dof,)."""
+        state = SupportState() if state is None else state
+        K = self.stiffness_band(state)
+        F = self.force(state)
+        if load is not None:
+            F = F + _checks.dof_vector("load", load, self.n_dof)
+        lu, piv, info = bd.factor(K)
+        if info != 0:
+            raise ValueError("the stiffness matrix is singular for this support state (a "
+                             "divergence speed); no static equilibrium exists")
+        return bd.solve(lu, piv, F)
+
+    # ------------------------------------------------------------------ loads
+    def tip_load(self, s: float = 0.0, v: float = 0.0, w: float = 0.0) -> np.ndarray:
+        """Nodal load vector of a tip force with components ``(s, v, w)`` in N."""
+        F = np.zeros(self.n_dof)
+        for name, value in (("s", s), ("v", v), ("w", w)):
+            F[self.dofs.tip(name)] += _checks.finite(name, value)
+        return F
+
+    def distributed_load(self, s=0.0, v=0.0, w=0.0) -> np.ndarray:
+        """Consistent load vector of distributed forces per length (N/m).
+
+        Each of ``s``, ``v``, ``w`` is a constant or a callable ``p(x)`` of the
+        span position (m), integrated with the shape functions.
+        """
+        xi, wq = gauss_points()
+        nodes = self.beam.nodes
+        h = np.diff(nodes)
+        x = nodes[:-1, None] + h[:, None] * xi[None, :]
+        W = h[:, None] * wq[None, :]
+        sh = element_shapes(self.beam, xi)
+        total = np.zeros_like(sh.s[:, 0, :])
+        for name, p in (("s", s), ("v", v), ("w", w)):
+            values = _load_values(name, p, x)
+            total += np.einsum("eq,eqi->ei", W * values, getattr(sh, name))
+        return self._assembler.vector(total)
+
+    # ------------------------------------------------------------------ fields
+    def interpolate(self, d, name: str, x) -> np.ndarray:
+        """A field of deformation vector(s) ``d`` at span positions ``x`` by the shape functions.
+
+        Parameters
+        ----------
+        d : array, shape (..., n_dof)
+            Deformation vector(s).
+        name : str
+            A DOF name (``"s"``, ``"v"``, ``"theta_v"``/``"psi_v"``, ``"w"``, ...),
+            or a derivative: ``"ds"`` (axial strain), ``"dv"``, ``"dw"``
+            (slopes), ``"curv_v"``, ``"curv_w"`` (curvatures: ``v''`` for EB,
+            ``ψ_v'`` for Timoshenko), ``"shear_v"``, ``"shear_w"``.
+        x : float or array, shape (m,)
+            Span positions, m, in [0, L].
+
+        Returns
+        -------
+        ndarray, shape (..., m) (or (...) for scalar ``x``)
+        """
+        d = np.asarray(d, dtype=float)
+        if d.shape[-1:] != (self.n_dof,):
+            raise ValueError(f"d must have {self.n_dof} entries in its last axis (one per free "
+                             f"DOF), got shape {d.shape}")
+        scalar = np.ndim(x) == 0
+        xs = np.atleast_1d(np.asarray(x, dtype=float))
+        L = self.beam.length
+        if xs.ndim != 1 or not np.all(np.isfinite(xs)) or np.any(xs < 0.0) or np.any(xs > L):
+            raise ValueError(f"x must be span positions in [0, {L:g}] m")
+        nodes = self.beam.nodes
+        k = np.clip(np.searchsorted(nodes, xs, side="right") - 1, 0, nodes.size - 2)
+        h = nodes[k + 1] - nodes[k]
+        xi = (xs - nodes[k]) / h
+        sh = self.beam.theory.shapes(xi, h, self._phi[0][k], self._phi[1][k])
+        try:
+            N = sh.field(name)
+        except (AttributeError, ValueError):
+            raise ValueError(f"name must be a DOF name {self.dofs.names} or one of 'ds', 'dv', "
+                             f"'dw', 'curv_v', 'curv_w', 'shear_v', 'shear_w'; got {name!r}"
+                             ) from None
+        de = self.dofs.element_gather(d)[..., k, :]
+        out = np.einsum("...mi,mi->...m", de, N)
+        return out[..., 0] if scalar else out
+
+    @property
+    def mass(self) -> float:
+        """Total mass of the beam and its tip mass, kg."""
+        return self.beam.mass
+
+
+def _load_values(name: str, p, x: np.ndarray) -> np.ndarray:
+    if callable(p):
+        values = np.broadcast_to(np.asarray(_call(p, x), dtype=float), x.shape)
+    else:
+        values = np.full(x.shape, _checks.finite(name, p))
+    if not np.all(np.isfinite(values)):
+        raise ValueError(f"distributed load {name!r} must be finite along the span")
+    return values
+
+
+def _call(p: Callable, x: np.ndarray):
+    try:
+        return p(x)
+    except Exception:  # a scalar-only callable: evaluate point by point
+        return np.vectorize(p, otypes=[float])(x)

@@ -1,0 +1,89 @@
+"""Independent reference solutions used by the tests (no flexlink code inside)."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import brentq
+
+#: Roots of 1 + cos(x) cosh(x) = 0 (clamped–free Euler–Bernoulli beam).
+BETA_L = (1.875104068711961, 4.694091132974175, 7.854757438237613)
+
+
+def brackets(f, grid):
+    """Root brackets of ``f`` from sign changes on ``grid``."""
+    vals = np.array([f(x) for x in grid])
+    out = []
+    for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:], strict=True):
+        if np.isfinite(fa) and np.isfinite(fb) and fa * fb < 0:
+            out.append((a, b))
+    return out
+
+
+def timoshenko_cantilever(EI, kGA, rhoA, rhoI, L, n_modes, w_max):
+    """Exact bending frequencies (rad/s) of a uniform clamped–free Timoshenko beam.
+
+    Solution of ``kGA(v'' − ψ') + ρAω²v = 0``, ``EIψ'' + kGA(v' − ψ) + ρIω²ψ = 0``
+    in the basis ``cosh, sinh, cos, sin`` (below the cut-off ``ρIω² < kGA``),
+    with ``v = ψ = 0`` at the root and ``EIψ' = kGA(v' − ψ) = 0`` at the tip;
+    the roots of the 4×4 determinant are bracketed on a grid and refined by brentq.
+    """
+
+    def det(w):
+        a_ = kGA * EI
+        b_ = w * w * (kGA * rhoI + rhoA * EI)
+        c_ = rhoA * w * w * (rhoI * w * w - kGA)
+        disc = np.sqrt(b_ * b_ - 4 * a_ * c_)
+        q1 = (-b_ + disc) / (2 * a_)
+        q2 = (-b_ - disc) / (2 * a_)
+        a, b = np.sqrt(q1), np.sqrt(-q2)
+        ra = (kGA * a * a + rhoA * w * w) / (kGA * a)
+        sb = (rhoA * w * w - kGA * b * b) / (kGA * b)
+        # columns: (v(0), psi(0), psi'(L), v'(L) - psi(L)) of each basis function
+        cols = [
+            (1.0, 0.0, ra * a * np.cosh(a * L), a * np.sinh(a * L) - ra * np.sinh(a * L)),
+            (0.0, ra, ra * a * np.sinh(a * L), a * np.cosh(a * L) - ra * np.cosh(a * L)),
+            (1.0, 0.0, sb * b * np.cos(b * L), -b * np.sin(b * L) - sb * np.sin(b * L)),
+            (0.0, -sb, sb * b * np.sin(b * L), b * np.cos(b * L) + sb * np.cos(b * L)),
+        ]
+        m = np.array(cols).T
+        return np.linalg.det(m / np.abs(m).max(axis=0))
+
+    grid = np.linspace(1e-3 * w_max, w_max, 4000)
+    roots = [brentq(det, a, b, xtol=1e-14 * b, rtol=1e-15) for a, b in brackets(det, grid)]
+    # the column scaling can flip the sign without a root only where it is singular; keep
+    # the genuine roots (|det| small on both sides is checked by refinement tolerance)
+    roots = [r for r in roots if abs(det(r)) < 1e-8]
+    return np.array(roots[:n_modes])
+
+
+def rotating_flap(gamma, delta, n_modes, lam_max=200.0, terms=260):
+    """Dimensionless flapwise frequencies ``ω T`` of a uniform rotating cantilever.
+
+    Power-series (Frobenius) solution of Eq. 41 in ``ξ = x/L``:
+    ``w'''' − [N̄ w']' = λ² w`` with ``N̄ = γ²(δ(1−ξ) + (1−ξ²)/2)``,
+    ``T = √(ρAL⁴/EI)``, ``γ = TΩ``, ``δ`` = hub radius / L; clamped root
+    (``c0 = c1 = 0``), free tip (``w'' = w''' = 0``, since ``N̄(1) = 0``).
+    """
+    a0 = gamma**2 * (delta + 0.5)
+    a1 = -(gamma**2) * delta
+    a2 = -0.5 * gamma**2
+
+    def series(lam2, c2, c3):
+        c = np.zeros(terms + 4)
+        c[2], c[3] = c2, c3
+        for n in range(terms):
+            c[n + 4] = (a0 * (n + 2) * (n + 1) * c[n + 2] + a1 * (n + 1) ** 2 * c[n + 1]
+                        + (a2 * n * (n + 1) + lam2) * c[n]) / ((n + 4) * (n + 3) * (n + 2) * (n + 1))
+        k = np.arange(c.size)
+        d2 = np.sum(k * (k - 1) * c)
+        d3 = np.sum(k * (k - 1) * (k - 2) * c)
+        return d2, d3
+
+    def det(lam):
+        p = series(lam * lam, 1.0, 0.0)
+        q = series(lam * lam, 0.0, 1.0)
+        return p[0] * q[1] - p[1] * q[0]
+
+    grid = np.linspace(0.5, lam_max, 3000)
+    roots = [brentq(det, a, b, xtol=1e-13, rtol=1e-14) for a, b in brackets(det, grid)]
+    return np.array(roots[:n_modes])
