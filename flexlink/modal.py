@@ -265,8 +265,10 @@ def _collect(lam: np.ndarray, X: np.ndarray, n: int, dofs: DofMap) -> Modes:
     reals = np.flatnonzero(is_real)
     # A second-order system has two roots per mode: for real roots (divergence,
     # overdamping) pair them in order of magnitude and report the larger real part.
-    reals = reals[np.lexsort((-lam[reals].real, np.abs(lam[reals])))]
-    chosen = list(pos) + list(reals[0::2])
+    # Pair the real roots in order of magnitude, keeping the larger real part of each pair.
+    reals = reals[np.argsort(np.abs(lam[reals]), kind="stable")]
+    pairs = [reals[i : i + 2] for i in range(0, reals.size, 2)]
+    chosen = list(pos) + [int(p[np.argmax(lam[p].real)]) for p in pairs]
     lam_c = lam[chosen]
     lam_c = np.where(np.isin(chosen, reals), lam_c.real + 0j, lam_c)
     X_c = X[:, chosen]

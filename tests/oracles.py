@@ -69,21 +69,26 @@ def rotating_flap(gamma, delta, n_modes, lam_max=200.0, terms=260):
     a2 = -0.5 * gamma**2
 
     def series(lam2, c2, c3):
-        c = np.zeros(terms + 4)
+        # lam2 may be an array: the recursion runs on all of it at once
+        lam2 = np.asarray(lam2, dtype=float)
+        c = np.zeros((terms + 4,) + lam2.shape)
         c[2], c[3] = c2, c3
         for n in range(terms):
             c[n + 4] = (a0 * (n + 2) * (n + 1) * c[n + 2] + a1 * (n + 1) ** 2 * c[n + 1]
                         + (a2 * n * (n + 1) + lam2) * c[n]) / ((n + 4) * (n + 3) * (n + 2) * (n + 1))
-        k = np.arange(c.size)
-        d2 = np.sum(k * (k - 1) * c)
-        d3 = np.sum(k * (k - 1) * (k - 2) * c)
+        k = np.arange(terms + 4).reshape((-1,) + (1,) * lam2.ndim)
+        d2 = np.sum(k * (k - 1) * c, axis=0)
+        d3 = np.sum(k * (k - 1) * (k - 2) * c, axis=0)
         return d2, d3
 
     def det(lam):
-        p = series(lam * lam, 1.0, 0.0)
-        q = series(lam * lam, 0.0, 1.0)
+        p = series(np.multiply(lam, lam), 1.0, 0.0)
+        q = series(np.multiply(lam, lam), 0.0, 1.0)
         return p[0] * q[1] - p[1] * q[0]
 
     grid = np.linspace(0.5, lam_max, 3000)
-    roots = [brentq(det, a, b, xtol=1e-13, rtol=1e-14) for a, b in brackets(det, grid)]
+    vals = det(grid)
+    change = np.flatnonzero(vals[:-1] * vals[1:] < 0)
+    roots = [brentq(lambda x: float(det(x)), grid[i], grid[i + 1], xtol=1e-13, rtol=1e-14)
+             for i in change]
     return np.array(roots[:n_modes])

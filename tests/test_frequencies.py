@@ -60,19 +60,21 @@ def test_timoshenko_cantilever_exact_frequency_equation(slenderness):
                                   w_max=0.9 * np.sqrt(sec.shear_factor * mat.G * sec.A
                                                       / (mat.rho * sec.Iy)))
     assert exact.size == 3
-    errs = []
-    for n in (20, 40, 80):
+    found = {}
+    for n in (40, 80):
         m = fl.BeamModel(fl.Beam.uniform(L, mat, sec, n_elements=n, theory="timoshenko"))
-        errs.append(_bending(fl.modes(m, n=14), "w", 3) / exact - 1)
-    errs = np.array(errs)
-    # At 80 elements the interdependent element is within 1e-4 of the exact equation
-    # for the first three bending modes (measured 2e-6 .. 6e-5).
-    assert np.abs(errs[-1]).max() < 1e-4
-    # For thick elements φ = 12EI/(µGAh²) grows as h → 0 and the element's
-    # interpolation tends to linear ψ: the asymptotic rate is h², so the error
-    # falls about fourfold per halving (3.6..4.4 allowed).
-    ratio = errs[1] / errs[2]
-    assert np.all((ratio > 3.6) & (ratio < 4.4)), ratio
+        found[n] = _bending(fl.modes(m, n=14), "w", 3)
+    # For thick elements φ = 12EI/(µGAh²) grows as h → 0 and the interdependent
+    # interpolation tends to a linear ψ: the rate is h², the error falls fourfold per
+    # halving (measured 3.999..4.003; 3.9..4.1 allowed).
+    ratio = (found[40] - exact) / (found[80] - exact)
+    assert np.all((ratio > 3.9) & (ratio < 4.1)), ratio
+    # Converging to the exact equation: the h²-Richardson extrapolation of 40 and 80
+    # elements leaves the O(h⁴) remainder, measured <= 7e-8; 1e-6 is asserted.
+    extrapolated = (4 * found[80] - found[40]) / 3
+    np.testing.assert_allclose(extrapolated, exact, rtol=1e-6)
+    # and 80 elements alone are within 2e-4 (measured 1.8e-4 for the third mode at L/r = 10)
+    np.testing.assert_allclose(found[80], exact, rtol=2e-4)
 
 
 def test_timoshenko_below_euler_bernoulli(paper_material, paper_section):
