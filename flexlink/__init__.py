@@ -2,12 +2,25 @@
 
 from .beam import Beam, Material, Section, SpanProperties
 from .elements import EulerBernoulli, Theory, Timoshenko
-from .model import BeamModel, System
 from .modal import Modes, modes
+from .model import BeamModel, System
 from .state import SupportState
+from .stress import Stresses, stresses
 
 __all__ = [
-    "Beam", "BeamModel", "Modes", "modes", "EulerBernoulli", "Material", "Section", "SpanProperties",
-    "SupportState", "System", "Theory", "Timoshenko",
+    "Beam",
+    "BeamModel",
+    "Modes",
+    "modes",
+    "EulerBernoulli",
+    "Material",
+    "Section",
+    "SpanProperties",
+    "Stresses",
+    "SupportState",
+    "System",
+    "Theory",
+    "Timoshenko",
+    "stresses",
 ]
 __version__ = "0.1.0"

@@ -52,8 +52,14 @@ def vector3(name: str, value) -> np.ndarray:
     return v
 
 
-def array1d(name: str, value, *, size: int | None = None, positive_values: bool = False,
-            allow_zero: bool = False) -> np.ndarray:
+def array1d(
+    name: str,
+    value,
+    *,
+    size: int | None = None,
+    positive_values: bool = False,
+    allow_zero: bool = False,
+) -> np.ndarray:
     """Return ``value`` as a finite 1-D float array, optionally of a given size and sign."""
     try:
         a = np.asarray(value, dtype=float)

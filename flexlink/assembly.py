@@ -35,7 +35,7 @@ FIELDS = ("s", "v", "w")
 
 @dataclass(frozen=True)
 class ElementMatrices:
-    """Element stacks of every component, shapes ``(n_elements, 10, 10)`` or ``(n_elements, 10)``."""
+    """Element stacks of every component: ``(n_elements, 10, 10)`` or ``(n_elements, 10)``."""
 
     P: dict[tuple[str, str], np.ndarray]
     M_rot: np.ndarray
@@ -70,7 +70,7 @@ def shear_parameters(beam: Beam) -> tuple[np.ndarray, np.ndarray]:
 
 
 def element_shapes(beam: Beam, xi) -> Shapes:
-    """Shape functions of every element at local coordinates ``xi``; arrays ``(n_el, len(xi), 10)``."""
+    """Shape functions of every element at local ``xi``; arrays ``(n_el, len(xi), 10)``."""
     h = np.diff(beam.nodes)[:, None]
     phi_v, phi_w = shear_parameters(beam)
     xi = np.atleast_1d(np.asarray(xi, dtype=float))[None, :]
@@ -102,8 +102,11 @@ def integrate(beam: Beam) -> ElementMatrices:
             if a != b:
                 P[b, a] = P[a, b].transpose(0, 2, 1)
 
-    K_e = mat(p.at("EA", x), sh.ds) + mat(p.at("EI_z", x), sh.curv_v) + mat(p.at("EI_y", x),
-                                                                              sh.curv_w)
+    K_e = (
+        mat(p.at("EA", x), sh.ds)
+        + mat(p.at("EI_z", x), sh.curv_v)
+        + mat(p.at("EI_y", x), sh.curv_w)
+    )
     M_rot = np.zeros_like(K_e)
     if sh.shear_v is not None:
         K_e += mat(p.at("GA_y", x), sh.shear_v) + mat(p.at("GA_z", x), sh.shear_w)

@@ -142,7 +142,7 @@ def symmetric_part_is_positive_definite(band: np.ndarray) -> bool:
     """Cholesky test of a symmetric band (upper triangle read)."""
     n = band.shape[0]
     # LAPACK dpbtrf upper storage: A[i, j] (i <= j) at ab[KU + i - j, j].
-    ab = np.ascontiguousarray(band[:, _DIAG - KU:_DIAG + 1].T)
+    ab = np.ascontiguousarray(band[:, _DIAG - KU : _DIAG + 1].T)
     if n == 0:
         return True
     _, info = lapack.dpbtrf(np.asfortranarray(ab), lower=0)

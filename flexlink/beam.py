@@ -100,8 +100,9 @@ class Section:
             object.__setattr__(self, "J", _checks.positive("Section.J", self.J))
 
     @classmethod
-    def rectangle(cls, b: float, h: float, *, shear_factor: float | None = None,
-                  nu: float | None = None) -> Section:
+    def rectangle(
+        cls, b: float, h: float, *, shear_factor: float | None = None, nu: float | None = None
+    ) -> Section:
         """Solid rectangle, side ``b`` along ``y`` and side ``h`` along ``z`` (m).
 
         The shear factor is ``shear_factor`` if given, else Cowper's
@@ -113,12 +114,12 @@ class Section:
             shear_factor = 5.0 / 6.0 if nu is None else _cowper_rectangle(nu)
         a, c = max(b, h), min(b, h)
         J = a * c**3 * (1.0 / 3.0 - 0.21 * (c / a) * (1.0 - c**4 / (12.0 * a**4)))
-        return cls(A=b * h, Iy=b * h**3 / 12.0, Iz=h * b**3 / 12.0,
-                   shear_factor=shear_factor, J=J)
+        return cls(A=b * h, Iy=b * h**3 / 12.0, Iz=h * b**3 / 12.0, shear_factor=shear_factor, J=J)
 
     @classmethod
-    def circle(cls, d: float, *, shear_factor: float | None = None,
-               nu: float | None = None) -> Section:
+    def circle(
+        cls, d: float, *, shear_factor: float | None = None, nu: float | None = None
+    ) -> Section:
         """Solid circle of diameter ``d`` (m).
 
         The shear factor is ``shear_factor`` if given, else Cowper's
@@ -128,12 +129,18 @@ class Section:
         if shear_factor is None:
             shear_factor = 0.9 if nu is None else _cowper_tube(nu, 0.0)
         inertia = math.pi * d**4 / 64.0
-        return cls(A=math.pi * d**2 / 4.0, Iy=inertia, Iz=inertia,
-                   shear_factor=shear_factor, J=2.0 * inertia)
+        return cls(
+            A=math.pi * d**2 / 4.0,
+            Iy=inertia,
+            Iz=inertia,
+            shear_factor=shear_factor,
+            J=2.0 * inertia,
+        )
 
     @classmethod
-    def tube(cls, d_outer: float, thickness: float, *, shear_factor: float | None = None,
-             nu: float = 0.3) -> Section:
+    def tube(
+        cls, d_outer: float, thickness: float, *, shear_factor: float | None = None, nu: float = 0.3
+    ) -> Section:
         """Circular tube of outer diameter ``d_outer`` and wall ``thickness`` (m).
 
         The shear factor is ``shear_factor`` if given, else Cowper's value for
@@ -150,8 +157,13 @@ class Section:
         if shear_factor is None:
             shear_factor = _cowper_tube(nu, d_inner / d_outer)
         inertia = math.pi * (d_outer**4 - d_inner**4) / 64.0
-        return cls(A=math.pi * (d_outer**2 - d_inner**2) / 4.0, Iy=inertia, Iz=inertia,
-                   shear_factor=shear_factor, J=2.0 * inertia)
+        return cls(
+            A=math.pi * (d_outer**2 - d_inner**2) / 4.0,
+            Iy=inertia,
+            Iz=inertia,
+            shear_factor=shear_factor,
+            J=2.0 * inertia,
+        )
 
 
 _PROPERTY_NAMES = ("EA", "EI_y", "EI_z", "rhoA", "rhoI_y", "rhoI_z", "GA_y", "GA_z", "E")
@@ -198,8 +210,10 @@ class SpanProperties:
         if x.size < 2:
             raise ValueError(f"station must hold at least 2 stations (root and tip), got {x.size}")
         if x[0] != 0.0:
-            raise ValueError(f"station must start at 0 (the root), got station[0] = {x[0]!r}; "
-                             "subtract the root position from every station")
+            raise ValueError(
+                f"station must start at 0 (the root), got station[0] = {x[0]!r}; "
+                "subtract the root position from every station"
+            )
         steps = np.diff(x)
         if np.any(steps <= 0.0):
             i = int(np.argmax(steps <= 0.0))
@@ -214,8 +228,9 @@ class SpanProperties:
             if value is None:
                 continue
             allow_zero = name in ("rhoI_y", "rhoI_z")
-            arr = _checks.array1d(name, value, size=x.size, positive_values=True,
-                                  allow_zero=allow_zero)
+            arr = _checks.array1d(
+                name, value, size=x.size, positive_values=True, allow_zero=allow_zero
+            )
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
         # Tail integrals at the stations, exact for piecewise-linear rhoA:
@@ -225,8 +240,7 @@ class SpanProperties:
         xm = 0.5 * (x[:-1] + x[1:])
         seg_moment = steps / 6.0 * (f0 * x[:-1] + 2.0 * (f0 + f1) * xm + f1 * x[1:])
         object.__setattr__(self, "_tail_mass", np.append(np.cumsum(seg_mass[::-1])[::-1], 0.0))
-        object.__setattr__(self, "_tail_moment",
-                           np.append(np.cumsum(seg_moment[::-1])[::-1], 0.0))
+        object.__setattr__(self, "_tail_moment", np.append(np.cumsum(seg_moment[::-1])[::-1], 0.0))
 
     @property
     def length(self) -> float:
@@ -262,8 +276,10 @@ def _node_positions(length: float, n_elements, nodes) -> np.ndarray:
     if nodes is not None:
         xn = _checks.array1d("nodes", nodes)
         if xn.size < 2 or xn[0] != 0.0 or not math.isclose(xn[-1], length, rel_tol=1e-12):
-            raise ValueError(f"nodes must run from 0 to the beam length {length!r} "
-                             f"(got {xn[:1].tolist()} ... {xn[-1:].tolist()})")
+            raise ValueError(
+                f"nodes must run from 0 to the beam length {length!r} "
+                f"(got {xn[:1].tolist()} ... {xn[-1:].tolist()})"
+            )
         if np.any(np.diff(xn) <= 0.0):
             raise ValueError("nodes must be strictly increasing")
         xn = xn.copy()
@@ -306,17 +322,21 @@ class Beam:
         if isinstance(theory, str):
             theory = theory_from_name(theory)
         elif not isinstance(theory, Theory):
-            raise ValueError(f"theory must be 'euler-bernoulli', 'timoshenko' or a Theory, "
-                             f"got {theory!r}")
+            raise ValueError(
+                f"theory must be 'euler-bernoulli', 'timoshenko' or a Theory, got {theory!r}"
+            )
         object.__setattr__(self, "theory", theory)
-        object.__setattr__(self, "tip_mass", _checks.positive("tip_mass", self.tip_mass,
-                                                              allow_zero=True))
+        object.__setattr__(
+            self, "tip_mass", _checks.positive("tip_mass", self.tip_mass, allow_zero=True)
+        )
         nodes = _node_positions(self.properties.length, None, self.nodes)
         nodes.setflags(write=False)
         object.__setattr__(self, "nodes", nodes)
         if theory.needs_shear and (self.properties.GA_y is None or self.properties.GA_z is None):
-            raise ValueError("theory='timoshenko' needs shear stiffnesses GA_y and GA_z: give "
-                             "Material.G (or nu) for Beam.uniform, or GA_y/GA_z in the table")
+            raise ValueError(
+                "theory='timoshenko' needs shear stiffnesses GA_y and GA_z: give "
+                "Material.G (or nu) for Beam.uniform, or GA_y/GA_z in the table"
+            )
 
     @property
     def length(self) -> float:
@@ -334,9 +354,16 @@ class Beam:
         return float(self.properties.tail_integrals(0.0)[0]) + self.tip_mass
 
     @classmethod
-    def uniform(cls, length: float, material: Material, section: Section, *,
-                n_elements: int = 20, theory: str | Theory = "euler-bernoulli",
-                tip_mass: float = 0.0) -> Beam:
+    def uniform(
+        cls,
+        length: float,
+        material: Material,
+        section: Section,
+        *,
+        n_elements: int = 20,
+        theory: str | Theory = "euler-bernoulli",
+        tip_mass: float = 0.0,
+    ) -> Beam:
         """A prismatic beam of one material.
 
         Parameters
@@ -360,16 +387,37 @@ class Beam:
         shear = None if G is None else section.shear_factor * G * section.A
         props = SpanProperties(
             station=[0.0, length],
-            EA=E * section.A, EI_y=E * section.Iy, EI_z=E * section.Iz,
-            rhoA=rho * section.A, rhoI_y=rho * section.Iy, rhoI_z=rho * section.Iz,
-            GA_y=shear, GA_z=shear, E=E,
+            EA=E * section.A,
+            EI_y=E * section.Iy,
+            EI_z=E * section.Iz,
+            rhoA=rho * section.A,
+            rhoI_y=rho * section.Iy,
+            rhoI_z=rho * section.Iz,
+            GA_y=shear,
+            GA_z=shear,
+            E=E,
         )
         return cls(props, _node_positions(length, n_elements, None), theory, tip_mass)
 
     @classmethod
-    def from_table(cls, station, *, EA, EI_y, EI_z, rhoA, rhoI_y=None, rhoI_z=None,
-                   GA_y=None, GA_z=None, E=None, n_elements: int = 20, nodes=None,
-                   theory: str | Theory = "euler-bernoulli", tip_mass: float = 0.0) -> Beam:
+    def from_table(
+        cls,
+        station,
+        *,
+        EA,
+        EI_y,
+        EI_z,
+        rhoA,
+        rhoI_y=None,
+        rhoI_z=None,
+        GA_y=None,
+        GA_z=None,
+        E=None,
+        n_elements: int = 20,
+        nodes=None,
+        theory: str | Theory = "euler-bernoulli",
+        tip_mass: float = 0.0,
+    ) -> Beam:
         """A beam from a table of spanwise properties (linear between stations).
 
         Parameters
@@ -399,15 +447,26 @@ class Beam:
         def col(name, value):
             return None if value is None else _checks.array1d(name, value, size=n)
 
-        EA_, EI_y_, EI_z_, rhoA_ = (col("EA", EA), col("EI_y", EI_y), col("EI_z", EI_z),
-                                    col("rhoA", rhoA))
+        EA_, EI_y_, EI_z_, rhoA_ = (
+            col("EA", EA),
+            col("EI_y", EI_y),
+            col("EI_z", EI_z),
+            col("rhoA", rhoA),
+        )
         if rhoI_y is None:
             rhoI_y = rhoA_ * EI_y_ / EA_
         if rhoI_z is None:
             rhoI_z = rhoA_ * EI_z_ / EA_
         props = SpanProperties(
-            station=x, EA=EA_, EI_y=EI_y_, EI_z=EI_z_, rhoA=rhoA_,
-            rhoI_y=col("rhoI_y", rhoI_y), rhoI_z=col("rhoI_z", rhoI_z),
-            GA_y=col("GA_y", GA_y), GA_z=col("GA_z", GA_z), E=col("E", E),
+            station=x,
+            EA=EA_,
+            EI_y=EI_y_,
+            EI_z=EI_z_,
+            rhoA=rhoA_,
+            rhoI_y=col("rhoI_y", rhoI_y),
+            rhoI_z=col("rhoI_z", rhoI_z),
+            GA_y=col("GA_y", GA_y),
+            GA_z=col("GA_z", GA_z),
+            E=col("E", E),
         )
         return cls(props, _node_positions(props.length, n_elements, nodes), theory, tip_mass)

@@ -60,8 +60,10 @@ class DofMap:
         if node < 0:
             node += self.n_nodes
         if not 1 <= node < self.n_nodes:
-            raise ValueError(f"node must be a free node in 1..{self.n_nodes - 1} "
-                             f"(node 0 is the clamped root), got {node}")
+            raise ValueError(
+                f"node must be a free node in 1..{self.n_nodes - 1} "
+                f"(node 0 is the clamped root), got {node}"
+            )
         return DOFS_PER_NODE * (node - 1) + k
 
     def tip(self, name: str) -> int:
@@ -69,11 +71,12 @@ class DofMap:
         return self.index(name, self.n_nodes - 1)
 
     def nodal(self, d: np.ndarray) -> np.ndarray:
-        """Free vectors ``(..., n_free)`` to nodal arrays ``(..., n_nodes, 5)`` with the root's zeros."""
+        """Free vectors ``(..., n_free)`` to nodal arrays ``(..., n_nodes, 5)``, root zeros."""
         d = np.asarray(d)
         if d.shape[-1] != self.n_free:
-            raise ValueError(f"vector must have {self.n_free} free DOFs in its last axis, "
-                             f"got shape {d.shape}")
+            raise ValueError(
+                f"vector must have {self.n_free} free DOFs in its last axis, got shape {d.shape}"
+            )
         out = np.zeros(d.shape[:-1] + (self.n_nodes, DOFS_PER_NODE), dtype=d.dtype)
         out[..., 1:, :] = d.reshape(d.shape[:-1] + (self.n_nodes - 1, DOFS_PER_NODE))
         return out

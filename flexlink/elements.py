@@ -84,30 +84,42 @@ def interdependent_bending(xi, h, phi):
     xi, h, phi = np.broadcast_arrays(xi, h, phi)
     d = 1.0 / (1.0 + phi)
     x2, x3 = xi * xi, xi * xi * xi
-    N = np.stack([
-        (1 - 3 * x2 + 2 * x3 + phi * (1 - xi)) * d,
-        h * (xi - 2 * x2 + x3 + 0.5 * phi * (xi - x2)) * d,
-        (3 * x2 - 2 * x3 + phi * xi) * d,
-        h * (-x2 + x3 + 0.5 * phi * (x2 - xi)) * d,
-    ], axis=-1)
-    dN = np.stack([
-        (-6 * xi + 6 * x2 - phi) * d / h,
-        (1 - 4 * xi + 3 * x2 + 0.5 * phi * (1 - 2 * xi)) * d,
-        (6 * xi - 6 * x2 + phi) * d / h,
-        (-2 * xi + 3 * x2 + 0.5 * phi * (2 * xi - 1)) * d,
-    ], axis=-1)
-    d2N = np.stack([
-        (-6 + 12 * xi) * d / h**2,
-        (-4 + 6 * xi - phi) * d / h,
-        (6 - 12 * xi) * d / h**2,
-        (-2 + 6 * xi + phi) * d / h,
-    ], axis=-1)
-    Npsi = np.stack([
-        6 * (x2 - xi) * d / h,
-        (1 - 4 * xi + 3 * x2 + phi * (1 - xi)) * d,
-        6 * (xi - x2) * d / h,
-        (-2 * xi + 3 * x2 + phi * xi) * d,
-    ], axis=-1)
+    N = np.stack(
+        [
+            (1 - 3 * x2 + 2 * x3 + phi * (1 - xi)) * d,
+            h * (xi - 2 * x2 + x3 + 0.5 * phi * (xi - x2)) * d,
+            (3 * x2 - 2 * x3 + phi * xi) * d,
+            h * (-x2 + x3 + 0.5 * phi * (x2 - xi)) * d,
+        ],
+        axis=-1,
+    )
+    dN = np.stack(
+        [
+            (-6 * xi + 6 * x2 - phi) * d / h,
+            (1 - 4 * xi + 3 * x2 + 0.5 * phi * (1 - 2 * xi)) * d,
+            (6 * xi - 6 * x2 + phi) * d / h,
+            (-2 * xi + 3 * x2 + 0.5 * phi * (2 * xi - 1)) * d,
+        ],
+        axis=-1,
+    )
+    d2N = np.stack(
+        [
+            (-6 + 12 * xi) * d / h**2,
+            (-4 + 6 * xi - phi) * d / h,
+            (6 - 12 * xi) * d / h**2,
+            (-2 + 6 * xi + phi) * d / h,
+        ],
+        axis=-1,
+    )
+    Npsi = np.stack(
+        [
+            6 * (x2 - xi) * d / h,
+            (1 - 4 * xi + 3 * x2 + phi * (1 - xi)) * d,
+            6 * (xi - x2) * d / h,
+            (-2 * xi + 3 * x2 + phi * xi) * d,
+        ],
+        axis=-1,
+    )
     # For this interpolation psi' equals v'' (the shear strain is constant).
     return N, dN, d2N, Npsi, d2N
 
@@ -164,11 +176,19 @@ class EulerBernoulli(Theory):
         N, dN, d2N, _, _ = interdependent_bending(xi, h, 0.0)
         lead = Ns.shape[:-1]
         ax, pv, pw = dofs.ELEMENT_AXIAL, dofs.ELEMENT_PLANE["v"], dofs.ELEMENT_PLANE["w"]
-        f = _embed({
-            "s": (ax, Ns), "ds": (ax, dNs),
-            "v": (pv, N), "dv": (pv, dN), "curv_v": (pv, d2N),
-            "w": (pw, N), "dw": (pw, dN), "curv_w": (pw, d2N),
-        }, lead)
+        f = _embed(
+            {
+                "s": (ax, Ns),
+                "ds": (ax, dNs),
+                "v": (pv, N),
+                "dv": (pv, dN),
+                "curv_v": (pv, d2N),
+                "w": (pw, N),
+                "dw": (pw, dN),
+                "curv_w": (pw, d2N),
+            },
+            lead,
+        )
         return Shapes(**f)
 
 
@@ -203,7 +223,9 @@ THEORIES: dict[str, type[Theory]] = {"euler-bernoulli": EulerBernoulli, "timoshe
 
 def theory_from_name(name: str) -> Theory:
     """Return the theory for ``"euler-bernoulli"`` or ``"timoshenko"`` (case-insensitive)."""
-    key = name.strip().lower().replace("_", "-").replace(" ", "-") if isinstance(name, str) else name
+    key = (
+        name.strip().lower().replace("_", "-").replace(" ", "-") if isinstance(name, str) else name
+    )
     aliases = {"eb": "euler-bernoulli", "euler": "euler-bernoulli", "timo": "timoshenko"}
     key = aliases.get(key, key)
     if key not in THEORIES:

@@ -83,7 +83,7 @@ class Modes:
         return self.dofs.nodal(self.shapes[k])[:, self.dofs.local(name)]
 
     def fraction(self, name: str) -> np.ndarray:
-        """Share of each mode's translational amplitude in field ``name`` (``"s"``, ``"v"``, ``"w"``).
+        """Share of each mode's translational amplitude in field ``name`` (s, v or w).
 
         ``Σ|X_name|² / Σ(|X_s|² + |X_v|² + |X_w|²)`` over the nodes; shape (n,).
         Tells an axial mode (``fraction("s") ≈ 1``) from a bending one.
@@ -96,8 +96,14 @@ class Modes:
         return part[name] / np.where(total > 0, total, 1.0)
 
 
-def modes(model: BeamModel, state: SupportState | None = None, n: int | None = 6, *,
-          shift: float = 0.0, method: str = "auto") -> Modes:
+def modes(
+    model: BeamModel,
+    state: SupportState | None = None,
+    n: int | None = 6,
+    *,
+    shift: float = 0.0,
+    method: str = "auto",
+) -> Modes:
     """Natural frequencies, growth rates and mode shapes of ``model`` in ``state``.
 
     Parameters
@@ -127,8 +133,9 @@ def modes(model: BeamModel, state: SupportState | None = None, n: int | None = 6
     if n is None:
         n = N
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= N:
-        raise ValueError(f"n must be an integer in 1..{N} (the model's DOF count) or None, "
-                         f"got {n!r}")
+        raise ValueError(
+            f"n must be an integer in 1..{N} (the model's DOF count) or None, got {n!r}"
+        )
     if method not in ("auto", "sparse", "dense"):
         raise ValueError(f"method must be 'auto', 'sparse' or 'dense', got {method!r}")
     sigma = float(shift)
@@ -187,8 +194,7 @@ class _ShiftInvert:
         # The BLAS/LAPACK wrappers are called directly: at tens of DOFs the
         # argument checks of the convenience functions cost more than the work.
         rhs = blas.dgbmv(N, N, kl, ku + kl, 1.0, self._nCsM, z[:N])
-        rhs = blas.dgbmv(N, N, kl, ku + kl, 1.0, self._nM, z[N:], beta=1.0, y=rhs,
-                         overwrite_y=1)
+        rhs = blas.dgbmv(N, N, kl, ku + kl, 1.0, self._nM, z[N:], beta=1.0, y=rhs, overwrite_y=1)
         a = lapack.dgbtrs(self._lu, kl, ku, rhs, self._piv, overwrite_b=1)[0]
         out = np.empty(2 * N)
         out[:N] = a
@@ -279,5 +285,6 @@ def _collect(lam: np.ndarray, X: np.ndarray, n: int, dofs: DofMap) -> Modes:
         j = int(np.argmax(np.abs(x)))
         if abs(x[j]) > 0:
             shapes[i] = x / x[j]
-    return Modes(omega=np.abs(lam_c.imag), growth=lam_c.real, eigenvalues=lam_c,
-                 shapes=shapes, dofs=dofs)
+    return Modes(
+        omega=np.abs(lam_c.imag), growth=lam_c.real, eigenvalues=lam_c, shapes=shapes, dofs=dofs
+    )

@@ -22,14 +22,26 @@ import numpy as np
 
 from . import _checks
 from . import banded as bd
-from .assembly import FIELDS, element_shapes, gauss_points, integrate, shear_parameters
+from .assembly import element_shapes, gauss_points, integrate, shear_parameters
 from .beam import Beam
 from .dofs import DofMap
 from .state import SupportState
 
 #: Order of the stiffness components in :attr:`BeamModel.stiffness_stack`.
-STIFFNESS_COMPONENTS = ("K_e", "G_x", "G_y", "G_z", "Q_xx", "Q_yy", "Q_zz", "Q_xy", "Q_xz",
-                        "Q_yz", "K_N1", "K_N2")
+STIFFNESS_COMPONENTS = (
+    "K_e",
+    "G_x",
+    "G_y",
+    "G_z",
+    "Q_xx",
+    "Q_yy",
+    "Q_zz",
+    "Q_xy",
+    "Q_xz",
+    "Q_yz",
+    "K_N1",
+    "K_N2",
+)
 #: Order of the load components in :attr:`BeamModel.load_stack`.
 LOAD_COMPONENTS = ("f0_s", "f0_v", "f0_w", "f1_s", "f1_v", "f1_w")
 
@@ -48,15 +60,30 @@ class System:
     F: np.ndarray
 
 
-def stiffness_coefficients(state: SupportState, *, motion_induced_stiffness: bool = True,
-                           include_alpha: bool = True) -> np.ndarray:
+def stiffness_coefficients(
+    state: SupportState, *, motion_induced_stiffness: bool = True, include_alpha: bool = True
+) -> np.ndarray:
     """Scalars multiplying :data:`STIFFNESS_COMPONENTS` for ``state``, shape (12,)."""
     wx, wy, wz = state.omega
     ax, ay, az = state.alpha if include_alpha else (0.0, 0.0, 0.0)
     a_x = state.effective_acceleration[0]
     on = 1.0 if motion_induced_stiffness else 0.0
-    return np.array([1.0, ax, ay, az, wx * wx, wy * wy, wz * wz, wx * wy, wx * wz, wy * wz,
-                     -on * a_x, on * (wy * wy + wz * wz)])
+    return np.array(
+        [
+            1.0,
+            ax,
+            ay,
+            az,
+            wx * wx,
+            wy * wy,
+            wz * wz,
+            wx * wy,
+            wx * wz,
+            wy * wz,
+            -on * a_x,
+            on * (wy * wy + wz * wz),
+        ]
+    )
 
 
 def load_coefficients(state: SupportState) -> np.ndarray:
@@ -64,8 +91,7 @@ def load_coefficients(state: SupportState) -> np.ndarray:
     wx, wy, wz = state.omega
     ax, ay, az = state.alpha
     a = state.effective_acceleration
-    return np.array([-a[0], -a[1], -a[2], wy * wy + wz * wz, -(az + wx * wy),
-                     -(wx * wz - ay)])
+    return np.array([-a[0], -a[1], -a[2], wy * wy + wz * wz, -(az + wx * wy), -(wx * wz - ay)])
 
 
 class BeamModel:
@@ -145,21 +171,27 @@ class BeamModel:
 
     def __repr__(self) -> str:
         b = self.beam
-        return (f"BeamModel({b.theory.name}, L={b.length:g} m, {b.n_elements} elements, "
-                f"{self.n_dof} DOFs, motion_induced_stiffness={self.motion_induced_stiffness})")
+        return (
+            f"BeamModel({b.theory.name}, L={b.length:g} m, {b.n_elements} elements, "
+            f"{self.n_dof} DOFs, motion_induced_stiffness={self.motion_induced_stiffness})"
+        )
 
     # ------------------------------------------------------------------ system
     def _check_state(self, state) -> SupportState:
         if not isinstance(state, SupportState):
-            raise ValueError(f"state must be a flexlink.SupportState, got {type(state).__name__}; "
-                             "build one with fl.SupportState(omega=[...], ...)")
+            raise ValueError(
+                f"state must be a flexlink.SupportState, got {type(state).__name__}; "
+                "build one with fl.SupportState(omega=[...], ...)"
+            )
         return state
 
     def stiffness_band(self, state: SupportState, *, include_alpha: bool = True) -> np.ndarray:
         """``K`` for ``state`` as a band ``(n_dof, 28)`` (unsymmetric when ``α ≠ 0``)."""
-        c = stiffness_coefficients(self._check_state(state),
-                                   motion_induced_stiffness=self.motion_induced_stiffness,
-                                   include_alpha=include_alpha)
+        c = stiffness_coefficients(
+            self._check_state(state),
+            motion_induced_stiffness=self.motion_induced_stiffness,
+            include_alpha=include_alpha,
+        )
         return (c @ self._flat_stiffness).reshape(self.n_dof, bd.LDAB)
 
     def damping_band(self, state: SupportState) -> np.ndarray:
@@ -184,9 +216,12 @@ class BeamModel:
         F = self.force(state)
         if load is not None:
             F = F + _checks.dof_vector("load", load, self.n_dof)
-        return System(M=bd.BandMatrix(self.mass_band.copy()),
-                      C=bd.BandMatrix(self.damping_band(state)),
-                      K=bd.BandMatrix(self.stiffness_band(state)), F=F)
+        return System(
+            M=bd.BandMatrix(self.mass_band.copy()),
+            C=bd.BandMatrix(self.damping_band(state)),
+            K=bd.BandMatrix(self.stiffness_band(state)),
+            F=F,
+        )
 
     def static(self, state: SupportState | None = None, load=None) -> np.ndarray:
         """Static deflection ``K⁻¹ F`` under a (steady) support state and loads, shape (n_dof,)."""
@@ -197,8 +232,10 @@ class BeamModel:
             F = F + _checks.dof_vector("load", load, self.n_dof)
         lu, piv, info = bd.factor(K)
         if info != 0:
-            raise ValueError("the stiffness matrix is singular for this support state (a "
-                             "divergence speed); no static equilibrium exists")
+            raise ValueError(
+                "the stiffness matrix is singular for this support state (a "
+                "divergence speed); no static equilibrium exists"
+            )
         return bd.solve(lu, piv, F)
 
     # ------------------------------------------------------------------ loads
@@ -249,8 +286,10 @@ class BeamModel:
         """
         d = np.asarray(d, dtype=float)
         if d.shape[-1:] != (self.n_dof,):
-            raise ValueError(f"d must have {self.n_dof} entries in its last axis (one per free "
-                             f"DOF), got shape {d.shape}")
+            raise ValueError(
+                f"d must have {self.n_dof} entries in its last axis (one per free "
+                f"DOF), got shape {d.shape}"
+            )
         scalar = np.ndim(x) == 0
         xs = np.atleast_1d(np.asarray(x, dtype=float))
         L = self.beam.length
@@ -264,9 +303,10 @@ class BeamModel:
         try:
             N = sh.field(name)
         except (AttributeError, ValueError):
-            raise ValueError(f"name must be a DOF name {self.dofs.names} or one of 'ds', 'dv', "
-                             f"'dw', 'curv_v', 'curv_w', 'shear_v', 'shear_w'; got {name!r}"
-                             ) from None
+            raise ValueError(
+                f"name must be a DOF name {self.dofs.names} or one of 'ds', 'dv', "
+                f"'dw', 'curv_v', 'curv_w', 'shear_v', 'shear_w'; got {name!r}"
+            ) from None
         de = self.dofs.element_gather(d)[..., k, :]
         out = np.einsum("...mi,mi->...m", de, N)
         return out[..., 0] if scalar else out

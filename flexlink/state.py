@@ -46,8 +46,9 @@ class SupportState:
             object.__setattr__(self, name, v)
 
     @classmethod
-    def from_local_acceleration(cls, velocity, omega, local_acceleration, alpha=_ZERO,
-                                gravity=_ZERO) -> SupportState:
+    def from_local_acceleration(
+        cls, velocity, omega, local_acceleration, alpha=_ZERO, gravity=_ZERO
+    ) -> SupportState:
         """Build from ``a_O``, the derivative of the components of ``V_O``.
 
         This is the linear part of a spatial acceleration in the LOCAL frame
@@ -57,12 +58,14 @@ class SupportState:
         v = _checks.vector3("velocity", velocity)
         w = _checks.vector3("omega", omega)
         a = _checks.vector3("local_acceleration", local_acceleration)
-        return cls(velocity=v, omega=w, acceleration=a + np.cross(w, v), alpha=alpha,
-                   gravity=gravity)
+        return cls(
+            velocity=v, omega=w, acceleration=a + np.cross(w, v), alpha=alpha, gravity=gravity
+        )
 
     @classmethod
-    def rotation(cls, omega, hub_radius: float = 0.0, alpha=_ZERO, hub_axis=(1.0, 0.0, 0.0),
-                 gravity=_ZERO) -> SupportState:
+    def rotation(
+        cls, omega, hub_radius: float = 0.0, alpha=_ZERO, hub_axis=(1.0, 0.0, 0.0), gravity=_ZERO
+    ) -> SupportState:
         """Root at a distance from a fixed rotation axis through the hub centre.
 
         The root point O sits at ``r = hub_radius · hub_axis`` from a point
@@ -78,9 +81,13 @@ class SupportState:
         if not np.linalg.norm(e) > 0.0:
             raise ValueError("hub_axis must be a non-zero 3-vector")
         r = radius * e / np.linalg.norm(e)
-        return cls(velocity=np.cross(w, r), omega=w,
-                   acceleration=np.cross(al, r) + np.cross(w, np.cross(w, r)), alpha=al,
-                   gravity=gravity)
+        return cls(
+            velocity=np.cross(w, r),
+            omega=w,
+            acceleration=np.cross(al, r) + np.cross(w, np.cross(w, r)),
+            alpha=al,
+            gravity=gravity,
+        )
 
     @property
     def effective_acceleration(self) -> np.ndarray:

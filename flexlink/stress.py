@@ -62,8 +62,10 @@ def stresses(model: BeamModel, d, x=None, *, r_v: float, r_w: float) -> Stresses
         raise ValueError(f"model must be a flexlink.BeamModel, got {type(model).__name__}")
     props = model.beam.properties
     if props.E is None:
-        raise ValueError("stresses need Young's modulus along the span: build the beam with "
-                         "Beam.uniform(...) or pass E=... to Beam.from_table(...)")
+        raise ValueError(
+            "stresses need Young's modulus along the span: build the beam with "
+            "Beam.uniform(...) or pass E=... to Beam.from_table(...)"
+        )
     r_v = _checks.finite("r_v", r_v)
     r_w = _checks.finite("r_w", r_w)
     xs = model.beam.nodes if x is None else np.atleast_1d(np.asarray(x, dtype=float))

@@ -74,8 +74,11 @@ def rotating_flap(gamma, delta, n_modes, lam_max=200.0, terms=260):
         c = np.zeros((terms + 4,) + lam2.shape)
         c[2], c[3] = c2, c3
         for n in range(terms):
-            c[n + 4] = (a0 * (n + 2) * (n + 1) * c[n + 2] + a1 * (n + 1) ** 2 * c[n + 1]
-                        + (a2 * n * (n + 1) + lam2) * c[n]) / ((n + 4) * (n + 3) * (n + 2) * (n + 1))
+            c[n + 4] = (
+                a0 * (n + 2) * (n + 1) * c[n + 2]
+                + a1 * (n + 1) ** 2 * c[n + 1]
+                + (a2 * n * (n + 1) + lam2) * c[n]
+            ) / ((n + 4) * (n + 3) * (n + 2) * (n + 1))
         k = np.arange(terms + 4).reshape((-1,) + (1,) * lam2.ndim)
         d2 = np.sum(k * (k - 1) * c, axis=0)
         d3 = np.sum(k * (k - 1) * (k - 2) * c, axis=0)
@@ -89,6 +92,8 @@ def rotating_flap(gamma, delta, n_modes, lam_max=200.0, terms=260):
     grid = np.linspace(0.5, lam_max, 3000)
     vals = det(grid)
     change = np.flatnonzero(vals[:-1] * vals[1:] < 0)
-    roots = [brentq(lambda x: float(det(x)), grid[i], grid[i + 1], xtol=1e-13, rtol=1e-14)
-             for i in change]
+    roots = [
+        brentq(lambda x: float(det(x)), grid[i], grid[i + 1], xtol=1e-13, rtol=1e-14)
+        for i in change
+    ]
     return np.array(roots[:n_modes])

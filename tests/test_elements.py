@@ -13,9 +13,14 @@ RTOL = 1e-12
 
 
 def _beam(theory="euler-bernoulli", n=4, tip_mass=0.0):
-    return fl.Beam.uniform(2.0, fl.Material(E=210e9, rho=7850.0, G=80e9),
-                           fl.Section.rectangle(0.05, 0.02), n_elements=n, theory=theory,
-                           tip_mass=tip_mass)
+    return fl.Beam.uniform(
+        2.0,
+        fl.Material(E=210e9, rho=7850.0, G=80e9),
+        fl.Section.rectangle(0.05, 0.02),
+        n_elements=n,
+        theory=theory,
+        tip_mass=tip_mass,
+    )
 
 
 @pytest.mark.parametrize("theory", ["euler-bernoulli", "timoshenko"])
@@ -60,10 +65,30 @@ def test_euler_bernoulli_element_equals_textbook_closed_form():
     p = beam.properties
     h = beam.nodes[1]
     EA, EIz, EIy, rhoA = p.EA[0], p.EI_z[0], p.EI_y[0], p.rhoA[0]
-    kb = np.array([[12, 6 * h, -12, 6 * h], [6 * h, 4 * h * h, -6 * h, 2 * h * h],
-                   [-12, -6 * h, 12, -6 * h], [6 * h, 2 * h * h, -6 * h, 4 * h * h]]) / h**3
-    mb = rhoA * h / 420 * np.array([[156, 22 * h, 54, -13 * h], [22 * h, 4 * h * h, 13 * h, -3 * h * h],
-                                    [54, 13 * h, 156, -22 * h], [-13 * h, -3 * h * h, -22 * h, 4 * h * h]])
+    kb = (
+        np.array(
+            [
+                [12, 6 * h, -12, 6 * h],
+                [6 * h, 4 * h * h, -6 * h, 2 * h * h],
+                [-12, -6 * h, 12, -6 * h],
+                [6 * h, 2 * h * h, -6 * h, 4 * h * h],
+            ]
+        )
+        / h**3
+    )
+    mb = (
+        rhoA
+        * h
+        / 420
+        * np.array(
+            [
+                [156, 22 * h, 54, -13 * h],
+                [22 * h, 4 * h * h, 13 * h, -3 * h * h],
+                [54, 13 * h, 156, -22 * h],
+                [-13 * h, -3 * h * h, -22 * h, 4 * h * h],
+            ]
+        )
+    )
     ka = EA / h * np.array([[1, -1], [-1, 1]])
     ma = rhoA * h / 6 * np.array([[2, 1], [1, 2]])
     pv, pw, ax = ELEMENT_PLANE["v"], ELEMENT_PLANE["w"], ELEMENT_AXIAL
@@ -86,11 +111,22 @@ def test_timoshenko_stiffness_equals_closed_form():
     h = beam.nodes[1]
     EI, kGA = p.EI_z[0], p.GA_y[0]
     phi = 12 * EI / (kGA * h * h)
-    k = EI / ((1 + phi) * h**3) * np.array([
-        [12, 6 * h, -12, 6 * h], [6 * h, (4 + phi) * h * h, -6 * h, (2 - phi) * h * h],
-        [-12, -6 * h, 12, -6 * h], [6 * h, (2 - phi) * h * h, -6 * h, (4 + phi) * h * h]])
+    k = (
+        EI
+        / ((1 + phi) * h**3)
+        * np.array(
+            [
+                [12, 6 * h, -12, 6 * h],
+                [6 * h, (4 + phi) * h * h, -6 * h, (2 - phi) * h * h],
+                [-12, -6 * h, 12, -6 * h],
+                [6 * h, (2 - phi) * h * h, -6 * h, (4 + phi) * h * h],
+            ]
+        )
+    )
     pv = ELEMENT_PLANE["v"]
-    np.testing.assert_allclose(el.K_e[0][np.ix_(pv, pv)], k, rtol=1e-11, atol=1e-11 * np.abs(k).max())
+    np.testing.assert_allclose(
+        el.K_e[0][np.ix_(pv, pv)], k, rtol=1e-11, atol=1e-11 * np.abs(k).max()
+    )
 
 
 def test_gyroscopic_components_are_skew():

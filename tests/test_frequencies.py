@@ -55,10 +55,15 @@ def test_timoshenko_cantilever_exact_frequency_equation(slenderness):
     sec = fl.Section.rectangle(0.040, 0.020)
     r = np.sqrt(sec.Iy / sec.A)
     L = slenderness * r
-    exact = timoshenko_cantilever(mat.E * sec.Iy, sec.shear_factor * mat.G * sec.A,
-                                  mat.rho * sec.A, mat.rho * sec.Iy, L, 3,
-                                  w_max=0.9 * np.sqrt(sec.shear_factor * mat.G * sec.A
-                                                      / (mat.rho * sec.Iy)))
+    exact = timoshenko_cantilever(
+        mat.E * sec.Iy,
+        sec.shear_factor * mat.G * sec.A,
+        mat.rho * sec.A,
+        mat.rho * sec.Iy,
+        L,
+        3,
+        w_max=0.9 * np.sqrt(sec.shear_factor * mat.G * sec.A / (mat.rho * sec.Iy)),
+    )
     assert exact.size == 3
     found = {}
     for n in (40, 80):
@@ -80,9 +85,15 @@ def test_timoshenko_cantilever_exact_frequency_equation(slenderness):
 def test_timoshenko_below_euler_bernoulli(paper_material, paper_section):
     # Shear and rotary inertia only soften: every Timoshenko frequency lies below EB.
     L = 0.5
-    eb = fl.modes(fl.BeamModel(fl.Beam.uniform(L, paper_material, paper_section, n_elements=20)), n=8)
-    tb = fl.modes(fl.BeamModel(fl.Beam.uniform(L, paper_material, paper_section, n_elements=20,
-                                               theory="timoshenko")), n=8)
+    eb = fl.modes(
+        fl.BeamModel(fl.Beam.uniform(L, paper_material, paper_section, n_elements=20)), n=8
+    )
+    tb = fl.modes(
+        fl.BeamModel(
+            fl.Beam.uniform(L, paper_material, paper_section, n_elements=20, theory="timoshenko")
+        ),
+        n=8,
+    )
     for plane in ("v", "w"):
         assert np.all(_bending(tb, plane, 2) < _bending(eb, plane, 2))
 
@@ -93,8 +104,9 @@ def test_tip_mass_lowers_first_frequency_as_rayleigh_estimate(paper_material, pa
     L = 2.0
     rhoA = 1.2
     m_tip = 20 * rhoA * L
-    m = fl.BeamModel(fl.Beam.uniform(L, paper_material, paper_section, n_elements=20,
-                                     tip_mass=m_tip))
+    m = fl.BeamModel(
+        fl.Beam.uniform(L, paper_material, paper_section, n_elements=20, tip_mass=m_tip)
+    )
     w1 = fl.modes(m, n=1).omega[0]
     EI = 70e9 * 2e-7
     estimate = np.sqrt(3 * EI / (L**3 * (m_tip + 33 / 140 * rhoA * L)))

@@ -8,13 +8,25 @@ from oracles import timoshenko_cantilever
 import flexlink as fl
 
 # Table 1, Euler–Bernoulli FE rows (rad/s), thin beam L = 10 m, rotation axis at 45°.
-TABLE1_EB = {0: (3.7977, 5.3708, 23.8000), 1: (3.5353, 5.6975, 23.8052),
-             2: (3.0259, 6.3936, 23.8226), 3: (2.4720, 7.2364, 23.8574)}
+TABLE1_EB = {
+    0: (3.7977, 5.3708, 23.8000),
+    1: (3.5353, 5.6975, 23.8052),
+    2: (3.0259, 6.3936, 23.8226),
+    3: (2.4720, 7.2364, 23.8574),
+}
 # Table 2 (thick beam), rad/s.
-TABLE2_EB = {0: (1.1867e4, 1.6783e4, 7.4375e4), 50: (1.1867e4, 1.6784e4, 7.4375e4),
-             100: (1.1866e4, 1.6784e4, 7.4375e4), 300: (1.1858e4, 1.6794e4, 7.4375e4)}
-TABLE2_TIMO = {0: (1.0471e4, 1.3438e4), 50: (1.0470e4, 1.3438e4), 100: (1.0469e4, 1.3440e4),
-               300: (1.0457e4, 1.3453e4)}
+TABLE2_EB = {
+    0: (1.1867e4, 1.6783e4, 7.4375e4),
+    50: (1.1867e4, 1.6784e4, 7.4375e4),
+    100: (1.1866e4, 1.6784e4, 7.4375e4),
+    300: (1.1858e4, 1.6794e4, 7.4375e4),
+}
+TABLE2_TIMO = {
+    0: (1.0471e4, 1.3438e4),
+    50: (1.0470e4, 1.3438e4),
+    100: (1.0469e4, 1.3440e4),
+    300: (1.0457e4, 1.3453e4),
+}
 TABLE2_TIMO_EXACT = (1.0455e4, 1.3421e4, 4.2430e4)
 
 # Table 2's numbers come out only with A = 4e-4 m² and L = 8·√(I_y/A) (see the spec).
@@ -44,18 +56,28 @@ TABLE1_TIMO_EXACT = (3.7975, 5.3702, 23.7920)
 def test_table1_thin_beam_timoshenko_exact_row(paper_section):
     # The printed Timoshenko FE rows lie above the EB ones, which a converged
     # Timoshenko model cannot give; its "Exact" row is what the model converges to.
-    m = fl.BeamModel(fl.Beam.uniform(10.0, PAPER_MATERIAL, paper_section, n_elements=40,
-                                     theory="timoshenko"))
+    m = fl.BeamModel(
+        fl.Beam.uniform(10.0, PAPER_MATERIAL, paper_section, n_elements=40, theory="timoshenko")
+    )
     r = fl.modes(m, n=3)
     # within one unit of the last printed digit (measured gaps <= 0.9e-4)
     np.testing.assert_allclose(r.omega, TABLE1_TIMO_EXACT, rtol=0, atol=1e-4)
-    eb = fl.modes(fl.BeamModel(fl.Beam.uniform(10.0, PAPER_MATERIAL, paper_section,
-                                               n_elements=40)), n=3)
+    eb = fl.modes(
+        fl.BeamModel(fl.Beam.uniform(10.0, PAPER_MATERIAL, paper_section, n_elements=40)), n=3
+    )
     assert np.all(r.omega < eb.omega)
     # with rotation the Timoshenko frequencies stay below EB by the same small margin
     st = fl.SupportState(omega=axis_45(3.0))
-    rt, re = fl.modes(m, st, n=3), fl.modes(eb_model := fl.BeamModel(
-        fl.Beam.uniform(10.0, PAPER_MATERIAL, paper_section, n_elements=40)), st, n=3)
+    rt, re = (
+        fl.modes(m, st, n=3),
+        fl.modes(
+            eb_model := fl.BeamModel(
+                fl.Beam.uniform(10.0, PAPER_MATERIAL, paper_section, n_elements=40)
+            ),
+            st,
+            n=3,
+        ),
+    )
     assert eb_model.n_dof == m.n_dof
     np.testing.assert_allclose(rt.omega, re.omega, rtol=5e-4)
     assert np.all(rt.omega < re.omega)
@@ -84,10 +106,12 @@ def test_table2_thick_beam_timoshenko_exact_row_and_axial_mode():
     np.testing.assert_allclose(bending, TABLE2_TIMO_EXACT, rtol=0, atol=5.0)
     # and against the exact frequency equation, solved here, to 5e-5
     sec_kGA = 5 / 6 * 27e9 * THICK_A
-    exact_w = timoshenko_cantilever(70e9 * THICK_IY, sec_kGA, 3000 * THICK_A, 3000 * THICK_IY,
-                                    THICK_L, 2, w_max=6e4)
-    exact_v = timoshenko_cantilever(70e9 * THICK_IZ, sec_kGA, 3000 * THICK_A, 3000 * THICK_IZ,
-                                    THICK_L, 1, w_max=3e4)
+    exact_w = timoshenko_cantilever(
+        70e9 * THICK_IY, sec_kGA, 3000 * THICK_A, 3000 * THICK_IY, THICK_L, 2, w_max=6e4
+    )
+    exact_v = timoshenko_cantilever(
+        70e9 * THICK_IZ, sec_kGA, 3000 * THICK_A, 3000 * THICK_IZ, THICK_L, 1, w_max=3e4
+    )
     np.testing.assert_allclose(bending, np.sort(np.r_[exact_w, exact_v]), rtol=5e-5)
     # The first axial mode sits between the second and third bending modes: identified by
     # its shape; (π/2)√(E/ρ)/L = 42417 rad/s, linear elements within (π/2n)²/24 above.

@@ -14,8 +14,15 @@ L = 1.0
 def _beam(slenderness_alpha, n=40, **kw):
     """Beam with ρA = 1, EI_y = 1, EI_z = 4 and α = AL²/I_z (so EA = α EI_z / L²)."""
     EI_z = 4.0
-    return fl.Beam.from_table([0.0, L], EA=slenderness_alpha * EI_z / L**2, EI_y=1.0,
-                              EI_z=EI_z, rhoA=1.0, n_elements=n, **kw)
+    return fl.Beam.from_table(
+        [0.0, L],
+        EA=slenderness_alpha * EI_z / L**2,
+        EI_y=1.0,
+        EI_z=EI_z,
+        rhoA=1.0,
+        n_elements=n,
+        **kw,
+    )
 
 
 @pytest.mark.parametrize("delta", [0.0, 1.0])
@@ -74,7 +81,8 @@ def test_chordwise_falls_to_zero_at_axial_divergence_speed():
     # K itself is singular there: its s-block is K_e − Ω² M_ss
     K = model.stiffness_band(fl.SupportState(omega=[0, 0, gamma_fe]))
     assert not banded.symmetric_part_is_positive_definite(
-        model.stiffness_band(fl.SupportState(omega=[0, 0, 1.0001 * gamma_fe])))
+        model.stiffness_band(fl.SupportState(omega=[0, 0, 1.0001 * gamma_fe]))
+    )
     assert K.shape == (model.n_dof, banded.LDAB)
 
 
@@ -109,7 +117,7 @@ def test_spin_about_own_axis_unstable_between_bending_frequencies():
 def test_planar_special_case_is_eq_63(paper_section):
     # Eq. 63 written out independently: ω = (0, 0, Ω), hub radius a, element matrices by
     # exact polynomial integration of the Hermite/linear functions (numpy.polynomial).
-    from numpy.polynomial import Polynomial as P
+    from numpy.polynomial import Polynomial as P  # noqa: N817
 
     Lb, a, n, Om, dOm = 10.0, 1.0, 6, 2.5, 0.7
     mat = fl.Material(E=70e9, rho=3000.0)
@@ -118,18 +126,28 @@ def test_planar_special_case_is_eq_63(paper_section):
     S = model.system(st)
     rhoA, EA, EI = 3000 * 4e-4, 70e9 * 4e-4, 70e9 * 4e-7
     h = Lb / n
-    idx = np.sort(np.r_[model.dofs.index("s"), model.dofs.index("v"),
-                        model.dofs.index("theta_v")])
+    idx = np.sort(np.r_[model.dofs.index("s"), model.dofs.index("v"), model.dofs.index("theta_v")])
     nd = 3 * (n + 1)
-    Mg, Gg, Kg, Sg, fg = (np.zeros((nd, nd)), np.zeros((nd, nd)), np.zeros((nd, nd)),
-                          np.zeros((nd, nd)), np.zeros(nd))
+    Mg, Gg, Kg, Sg, fg = (
+        np.zeros((nd, nd)),
+        np.zeros((nd, nd)),
+        np.zeros((nd, nd)),
+        np.zeros((nd, nd)),
+        np.zeros(nd),
+    )
     for e in range(n):
         x0 = e * h
         t = P([0, 1])  # local ξ; x = x0 + hξ, dx = h dξ, d/dx = (1/h) d/dξ
         zero = P([0])
         Ns = [1 - t, zero, zero, t, zero, zero]
-        Nv = [zero, 1 - 3 * t**2 + 2 * t**3, h * (t - 2 * t**2 + t**3), zero,
-              3 * t**2 - 2 * t**3, h * (-(t**2) + t**3)]
+        Nv = [
+            zero,
+            1 - 3 * t**2 + 2 * t**3,
+            h * (t - 2 * t**2 + t**3),
+            zero,
+            3 * t**2 - 2 * t**3,
+            h * (-(t**2) + t**3),
+        ]
 
         def integ(p):
             q = p.integ()
@@ -143,8 +161,10 @@ def test_planar_special_case_is_eq_63(paper_section):
             for j in range(6):
                 Mg[dofs[i], dofs[j]] += integ(rhoA * (Ns[i] * Ns[j] + Nv[i] * Nv[j]))
                 Gg[dofs[i], dofs[j]] += integ(rhoA * (Nv[i] * Ns[j] - Ns[i] * Nv[j]))
-                Kg[dofs[i], dofs[j]] += integ(EA * Ns[i].deriv() * Ns[j].deriv() / h**2
-                                              + EI * Nv[i].deriv(2) * Nv[j].deriv(2) / h**4)
+                Kg[dofs[i], dofs[j]] += integ(
+                    EA * Ns[i].deriv() * Ns[j].deriv() / h**2
+                    + EI * Nv[i].deriv(2) * Nv[j].deriv(2) / h**4
+                )
                 Sg[dofs[i], dofs[j]] += integ(motion * Nv[i].deriv() * Nv[j].deriv() / h**2)
     free = slice(3, nd)
     M63, G63 = Mg[free, free], Gg[free, free]
@@ -153,8 +173,9 @@ def test_planar_special_case_is_eq_63(paper_section):
     scale = np.abs(K63).max()
     # same integrals by two routes: round-off only (1e-11 of the largest entry)
     np.testing.assert_allclose(S.M.toarray()[sub], M63, rtol=0, atol=1e-11 * np.abs(M63).max())
-    np.testing.assert_allclose(S.C.toarray()[sub], 2 * Om * G63, rtol=0,
-                               atol=1e-11 * np.abs(M63).max() * Om)
+    np.testing.assert_allclose(
+        S.C.toarray()[sub], 2 * Om * G63, rtol=0, atol=1e-11 * np.abs(M63).max() * Om
+    )
     np.testing.assert_allclose(S.K.toarray()[sub], K63, rtol=0, atol=1e-11 * scale)
     np.testing.assert_allclose(S.F[idx], fg[3:], rtol=0, atol=1e-11 * np.abs(fg).max())
     # and the out-of-plane w DOFs do not couple to the plane

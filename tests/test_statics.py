@@ -21,15 +21,20 @@ def test_euler_bernoulli_tip_force_both_planes(paper_material, paper_section, n)
     assert d[m.dofs.tip("theta_v")] == pytest.approx(P * L**2 / (2 * EIz), rel=RTOL)
     # deflection along the span from the shape functions: P x²(3L − x)/(6EI)
     x = np.linspace(0, L, 37)
-    np.testing.assert_allclose(m.interpolate(d, "w", x), P * x**2 * (3 * L - x) / (6 * EIy),
-                               rtol=RTOL, atol=RTOL * P * L**3 / EIy)
+    np.testing.assert_allclose(
+        m.interpolate(d, "w", x),
+        P * x**2 * (3 * L - x) / (6 * EIy),
+        rtol=RTOL,
+        atol=RTOL * P * L**3 / EIy,
+    )
 
 
 @pytest.mark.parametrize("n", [1, 4])
 def test_timoshenko_tip_force_adds_shear_deflection(paper_material, paper_section, n):
     L, P = 0.3, 1000.0
-    m = fl.BeamModel(fl.Beam.uniform(L, paper_material, paper_section, n_elements=n,
-                                     theory="timoshenko"))
+    m = fl.BeamModel(
+        fl.Beam.uniform(L, paper_material, paper_section, n_elements=n, theory="timoshenko")
+    )
     kGA = 5 / 6 * 27e9 * 4e-4
     d = m.static(load=m.tip_load(v=P, w=P))
     for name, EI in (("v", 70e9 * 4e-7), ("w", 70e9 * 2e-7)):
@@ -40,8 +45,9 @@ def test_timoshenko_tip_force_adds_shear_deflection(paper_material, paper_sectio
 def test_axial_tip_force(paper_material, paper_section):
     L, P = 3.0, 5e3
     for theory in ("euler-bernoulli", "timoshenko"):
-        m = fl.BeamModel(fl.Beam.uniform(L, paper_material, paper_section, n_elements=5,
-                                         theory=theory))
+        m = fl.BeamModel(
+            fl.Beam.uniform(L, paper_material, paper_section, n_elements=5, theory=theory)
+        )
         d = m.static(load=m.tip_load(s=P))
         assert d[m.dofs.tip("s")] == pytest.approx(P * L / (70e9 * 4e-4), rel=RTOL)
 
