@@ -14,12 +14,7 @@ import numpy as np
 
 def positive(name: str, value: float, *, allow_zero: bool = False) -> float:
     """Return ``value`` as a float after checking that it is finite and > 0 (or >= 0)."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(x):
-        raise ValueError(f"{name} must be finite, got {x!r}")
+    x = finite(name, value)
     if allow_zero:
         if x < 0.0:
             raise ValueError(f"{name} must be >= 0, got {x!r}")

@@ -126,13 +126,10 @@ def integrate(beam: Beam) -> ElementMatrices:
         tip = beam.theory.shapes(1.0, h[-1], *(phi[-1] for phi in shear_parameters(beam)))
         Nt = {"s": tip.s, "v": tip.v, "w": tip.w}
         for (a, b), Pab in P.items():
-            if a <= b:
+            if a <= b:  # P[b, a] is a transposed view of P[a, b] and follows it
                 Pab[-1] += m_tip * np.outer(Nt[a], Nt[b])
         for a in FIELDS:
             f0[a][-1] += m_tip * Nt[a]
             f1[a][-1] += m_tip * L * Nt[a]
-        for a, b in P:
-            if a > b:
-                P[a, b] = P[b, a].transpose(0, 2, 1)
 
     return ElementMatrices(P=P, M_rot=M_rot, K_e=K_e, K_N1=K_N1, K_N2=K_N2, f0=f0, f1=f1)
