@@ -155,3 +155,28 @@ def test_timoshenko_stress_uses_section_rotation():
     x = np.array([0.0, 0.1, 0.2])
     st = fl.stresses(m, d, x, r_v=0.02, r_w=0.02)
     np.testing.assert_allclose(st.bending_v, -0.02 * P * (L - x) / sec.Iz, rtol=1e-9, atol=1e-6)
+
+
+def test_support_state_kinematics():
+    # Ā_O = a_O + ω × V_O (the spec's classical acceleration), checked by hand values
+    st = fl.SupportState.from_local_acceleration(
+        velocity=[1.0, 2.0, 0.0], omega=[0.0, 0.0, 3.0], local_acceleration=[0.5, 0.0, 0.0]
+    )
+    np.testing.assert_allclose(st.acceleration, [0.5 - 6.0, 3.0, 0.0])
+    # a root at radius a on a hub spinning at Ω: V_O = (0, aΩ, 0), Ā_O = (−aΩ², aΩ̇, 0)
+    hub = fl.SupportState.rotation(omega=[0, 0, 2.0], alpha=[0, 0, 0.5], hub_radius=3.0)
+    np.testing.assert_allclose(hub.velocity, [0.0, 6.0, 0.0])
+    np.testing.assert_allclose(hub.acceleration, [-12.0, 1.5, 0.0])
+    with pytest.raises(ValueError, match="hub_radius"):
+        fl.SupportState.rotation(omega=[0, 0, 1.0], hub_radius=-1.0)
+
+
+def test_lateral_gravity_is_a_uniform_load():
+    # gravity g along -z of the body frame loads the beam like q = −ρA g: qL⁴/(8EI),
+    # exact at the nodes for consistent loads (round-off only)
+    m = _model(n_elements=6)
+    g = 9.81
+    d = m.static(fl.SupportState(gravity=[0.0, 0.0, -g]))
+    sec, L = fl.Section.rectangle(0.04, 0.01), 2.0
+    q = -2700.0 * sec.A * g
+    assert d[m.dofs.tip("w")] == pytest.approx(q * L**4 / (8 * 70e9 * sec.Iy), rel=1e-10)
