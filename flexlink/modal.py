@@ -7,7 +7,7 @@ It is solved as the first-order problem ``A z = λ B z`` with
 shift-invert form: ``(A − σB)⁻¹ B z = z / (λ − σ)``. Applying that operator
 costs one banded solve with ``Q(σ) = σ²M + σC + K`` and two banded products,
 so the few lowest modes of a large model come from a Krylov method
-(ARPACK) without ever forming a dense matrix; small models, or requests for
+(Arnoldi, ARPACK as fallback) without ever forming a dense matrix; small models, or requests for
 most of the spectrum, use a dense eigensolve of the same operator.
 
 Stability: each mode reports ``growth = Re λ``; a mode with ``growth > 0``
@@ -119,8 +119,9 @@ def modes(
         Real shift ``σ`` of the shift-invert solve: modes nearest ``σ`` are
         found (default 0: the lowest).
     method : {"auto", "sparse", "dense"}
-        ``"sparse"``: ARPACK on the shift-invert operator; ``"dense"``: full
-        eigensolve of it; ``"auto"`` picks dense for small problems.
+        ``"sparse"``: Arnoldi on the shift-invert operator (ARPACK as the
+        fallback); ``"dense"``: full eigensolve of it; ``"auto"`` picks dense
+        for tiny problems and when most modes are asked for.
 
     Returns
     -------
@@ -271,7 +272,6 @@ def _collect(lam: np.ndarray, X: np.ndarray, n: int, dofs: DofMap) -> Modes:
     reals = np.flatnonzero(is_real)
     # A second-order system has two roots per mode: for real roots (divergence,
     # overdamping) pair them in order of magnitude and report the larger real part.
-    # Pair the real roots in order of magnitude, keeping the larger real part of each pair.
     reals = reals[np.argsort(np.abs(lam[reals]), kind="stable")]
     pairs = [reals[i : i + 2] for i in range(0, reals.size, 2)]
     chosen = list(pos) + [int(p[np.argmax(lam[p].real)]) for p in pairs]
