@@ -102,42 +102,6 @@ def to_sparse(band: np.ndarray) -> sp.csr_array:
     return sp.dia_array((np.array(diags), -offsets), shape=(n, n)).tocsr()
 
 
-class CsrPattern:
-    """CSR layout of the full band of an ``n × n`` matrix, to refill from bands cheaply.
-
-    ``pattern.matrix(band)`` returns a ``csr_array`` sharing this layout; refilling
-    costs one gather, not a sparse construction.
-    """
-
-    def __init__(self, n: int, blocks: int = 1) -> None:
-        i = np.repeat(np.arange(n), 2 * KL + 1)
-        j = i + np.tile(np.arange(-KU, KL + 1), n)
-        inside = (j >= 0) & (j < n)
-        i, j = i[inside], j[inside]
-        flat = j * LDAB + _DIAG + i - j  # position of A[i, j] in a band's ravel()
-        counts = np.bincount(i, minlength=n)
-        # Side-by-side blocks [A_0 | A_1 | ...]: row i holds block 0's entries, then block 1's.
-        order = np.lexsort((j, i))
-        rows = []
-        for b in range(blocks):
-            rows.append((i[order], j[order] + b * n, flat[order] + b * n * LDAB))
-        ii = np.concatenate([r[0] for r in rows])
-        jj = np.concatenate([r[1] for r in rows])
-        ff = np.concatenate([r[2] for r in rows])
-        order = np.lexsort((jj, ii))
-        self._gather = ff[order]
-        self._indices = jj[order].astype(np.int32)
-        self._indptr = np.concatenate([[0], np.cumsum(blocks * counts)]).astype(np.int32)
-        self.shape = (n, blocks * n)
-
-    def matrix(self, *bands: np.ndarray) -> sp.csr_array:
-        """``csr_array`` of the bands placed side by side, ``[bands[0] | bands[1] | ...]``."""
-        stacked = np.concatenate([b.ravel() for b in bands])
-        data = stacked[self._gather]
-        out = sp.csr_array((data, self._indices, self._indptr), shape=self.shape)
-        return out
-
-
 def symmetric_part_is_positive_definite(band: np.ndarray) -> bool:
     """Cholesky test of a symmetric band (upper triangle read)."""
     n = band.shape[0]

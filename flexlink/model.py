@@ -161,13 +161,6 @@ class BeamModel:
         self._flat_stiffness = self.stiffness_stack.reshape(len(STIFFNESS_COMPONENTS), -1)
         self._gyro_flat = self._flat_stiffness[1:4]
         self._phi = shear_parameters(beam)
-        self._csr_patterns: dict[int, bd.CsrPattern] = {}
-
-    def csr_pattern(self, blocks: int = 1) -> bd.CsrPattern:
-        """CSR layout of ``blocks`` bands side by side (cached; for sparse products)."""
-        if blocks not in self._csr_patterns:
-            self._csr_patterns[blocks] = bd.CsrPattern(self.n_dof, blocks)
-        return self._csr_patterns[blocks]
 
     def __repr__(self) -> str:
         b = self.beam
