@@ -77,13 +77,20 @@ def element_shapes(beam: Beam, xi) -> Shapes:
     return beam.theory.shapes(xi, h, phi_v[:, None], phi_w[:, None])
 
 
-def integrate(beam: Beam) -> ElementMatrices:
-    """Integrate every component matrix of ``beam`` by Gauss quadrature."""
+def quadrature(beam: Beam) -> tuple[np.ndarray, np.ndarray, Shapes]:
+    """Gauss points of every element: positions ``x`` and weights ``W`` (m), shape
+    ``(n_el, n_q)``, and the shape functions there."""
     xi, wq = gauss_points()
     x0, h = beam.nodes[:-1], np.diff(beam.nodes)
-    x = x0[:, None] + h[:, None] * xi[None, :]  # (n_el, n_q)
+    x = x0[:, None] + h[:, None] * xi[None, :]
     W = h[:, None] * wq[None, :]
-    sh = element_shapes(beam, xi)
+    return x, W, element_shapes(beam, xi)
+
+
+def integrate(beam: Beam) -> ElementMatrices:
+    """Integrate every component matrix of ``beam`` by Gauss quadrature."""
+    x, W, sh = quadrature(beam)
+    h = np.diff(beam.nodes)
     p = beam.properties
 
     def mat(coef, a, b=None):

@@ -22,7 +22,7 @@ import numpy as np
 
 from . import _checks
 from . import banded as bd
-from .assembly import element_shapes, gauss_points, integrate, shear_parameters
+from .assembly import integrate, quadrature, shear_parameters
 from .beam import Beam
 from .dofs import DofMap
 from .state import SupportState
@@ -245,12 +245,7 @@ class BeamModel:
         Each of ``s``, ``v``, ``w`` is a constant or a callable ``p(x)`` of the
         span position (m), integrated with the shape functions.
         """
-        xi, wq = gauss_points()
-        nodes = self.beam.nodes
-        h = np.diff(nodes)
-        x = nodes[:-1, None] + h[:, None] * xi[None, :]
-        W = h[:, None] * wq[None, :]
-        sh = element_shapes(self.beam, xi)
+        x, W, sh = quadrature(self.beam)
         total = np.zeros_like(sh.s[:, 0, :])
         for name, p in (("s", s), ("v", v), ("w", w)):
             values = _load_values(name, p, x)
