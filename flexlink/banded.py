@@ -61,6 +61,8 @@ class Assembler:
 def matvec(band: np.ndarray, x: np.ndarray) -> np.ndarray:
     """``A @ x`` for a band ``(n, LDAB)`` and a vector ``(n,)``."""
     n = band.shape[0]
+    if n < LDAB:  # the BLAS wrapper insists on n >= kl + ku + 1
+        return to_dense(band) @ x
     # The KL workspace rows are zero, so they read as extra (empty) upper diagonals.
     return blas.dgbmv(n, n, KL, KU + KL, 1.0, band.T, x)
 

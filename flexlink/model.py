@@ -120,6 +120,11 @@ class BeamModel:
         The components :data:`STIFFNESS_COMPONENTS`, banded.
     load_stack : ndarray, shape (6, n_dof)
         The load vectors :data:`LOAD_COMPONENTS`.
+    root_blocks : ndarray, shape (13, 5, 5)
+        ``M`` then the :data:`STIFFNESS_COMPONENTS`, rows of the clamped root
+        DOFs against the DOFs of node 1 (for the root reactions).
+    root_loads : ndarray, shape (6, 5)
+        The load components at the root DOFs.
     """
 
     def __init__(self, beam: Beam, *, motion_induced_stiffness: bool = True) -> None:
@@ -158,6 +163,17 @@ class BeamModel:
             kind, field = name.split("_")
             source = el.f0 if kind == "f0" else el.f1
             self.load_stack[k] = self._assembler.vector(source[field])
+        # Clamped-root rows against node 1 (element 0), for the root reactions.
+        root_mass = (M_t + el.M_rot)[0, :5, 5:]
+        self.root_blocks = np.stack(
+            [root_mass] + [components[name][0, :5, 5:] for name in STIFFNESS_COMPONENTS]
+        )
+        self.root_loads = np.stack(
+            [
+                (el.f0 if name.startswith("f0") else el.f1)[name.split("_")[1]][0, :5]
+                for name in LOAD_COMPONENTS
+            ]
+        )
         self._flat_stiffness = self.stiffness_stack.reshape(len(STIFFNESS_COMPONENTS), -1)
         self._gyro_flat = self._flat_stiffness[1:4]
         self._phi = shear_parameters(beam)

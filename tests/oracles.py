@@ -97,3 +97,54 @@ def rotating_flap(gamma, delta, n_modes, lam_max=200.0, terms=260):
         for i in change
     ]
     return np.array(roots[:n_modes])
+
+
+def planar_eq63(length, hub_radius, n, rhoA, EA, EI):
+    """The paper's planar Eq. 63, written out independently of flexlink.
+
+    Element matrices of the s–v plane (DOFs ``(s, v, θ)`` per node, linear ``N_s``,
+    Hermite ``N_v``) by exact polynomial integration (numpy.polynomial), root
+    clamped. Returns ``(M, G, K, S, f_c, f_a)`` (dense, free DOFs) such that for
+    ``ω = (0, 0, Ω)`` and a hub of radius ``a``:
+    ``M d̈ + 2Ω G ḋ + (K + Ω²(S − M) + Ω̇ G) d = Ω² f_c − Ω̇ f_a``.
+    """
+    from numpy.polynomial import Polynomial as P  # noqa: N817
+
+    Lb, a = length, hub_radius
+    h = Lb / n
+    nd = 3 * (n + 1)
+    M, G, K, S = (np.zeros((nd, nd)) for _ in range(4))
+    fc, fa = np.zeros(nd), np.zeros(nd)
+    t = P([0, 1])  # local ξ; x = x0 + hξ, dx = h dξ, d/dx = (1/h) d/dξ
+    zero = P([0])
+    Ns = [1 - t, zero, zero, t, zero, zero]
+    Nv = [
+        zero,
+        1 - 3 * t**2 + 2 * t**3,
+        h * (t - 2 * t**2 + t**3),
+        zero,
+        3 * t**2 - 2 * t**3,
+        h * (-(t**2) + t**3),
+    ]
+
+    def integ(p):
+        q = p.integ()
+        return h * (q(1.0) - q(0.0))
+
+    for e in range(n):
+        dofs = [3 * e + i for i in range(6)]
+        xs = e * h + h * t
+        axial = rhoA * (a * (Lb - xs) + 0.5 * (Lb**2 - xs**2))  # N/Ω², Eq. 40
+        for i in range(6):
+            fc[dofs[i]] += integ(rhoA * (a + xs) * Ns[i])
+            fa[dofs[i]] += integ(rhoA * (a + xs) * Nv[i])
+            for j in range(6):
+                M[dofs[i], dofs[j]] += integ(rhoA * (Ns[i] * Ns[j] + Nv[i] * Nv[j]))
+                G[dofs[i], dofs[j]] += integ(rhoA * (Nv[i] * Ns[j] - Ns[i] * Nv[j]))
+                K[dofs[i], dofs[j]] += integ(
+                    EA * Ns[i].deriv() * Ns[j].deriv() / h**2
+                    + EI * Nv[i].deriv(2) * Nv[j].deriv(2) / h**4
+                )
+                S[dofs[i], dofs[j]] += integ(axial * Nv[i].deriv() * Nv[j].deriv() / h**2)
+    free = slice(3, nd)
+    return tuple(A[free, free] for A in (M, G, K, S)) + (fc[free], fa[free])

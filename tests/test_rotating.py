@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from oracles import rotating_flap
+from oracles import planar_eq63, rotating_flap
 
 import flexlink as fl
 from flexlink import banded
@@ -115,60 +115,17 @@ def test_spin_about_own_axis_unstable_between_bending_frequencies():
 
 
 def test_planar_special_case_is_eq_63(paper_section):
-    # Eq. 63 written out independently: ω = (0, 0, Ω), hub radius a, element matrices by
-    # exact polynomial integration of the Hermite/linear functions (numpy.polynomial).
-    from numpy.polynomial import Polynomial as P  # noqa: N817
-
+    # Eq. 63 written out independently (tests/oracles.py): ω = (0, 0, Ω), hub radius a,
+    # element matrices by exact polynomial integration of the Hermite/linear functions.
     Lb, a, n, Om, dOm = 10.0, 1.0, 6, 2.5, 0.7
     mat = fl.Material(E=70e9, rho=3000.0)
     model = fl.BeamModel(fl.Beam.uniform(Lb, mat, paper_section, n_elements=n))
     st = fl.SupportState.rotation(omega=[0, 0, Om], alpha=[0, 0, dOm], hub_radius=a)
     S = model.system(st)
-    rhoA, EA, EI = 3000 * 4e-4, 70e9 * 4e-4, 70e9 * 4e-7
-    h = Lb / n
+    M63, G63, Ke, S63, fc, fa = planar_eq63(Lb, a, n, 3000 * 4e-4, 70e9 * 4e-4, 70e9 * 4e-7)
+    K63 = Ke + Om**2 * (S63 - M63) + dOm * G63
+    f63 = Om**2 * fc - dOm * fa
     idx = np.sort(np.r_[model.dofs.index("s"), model.dofs.index("v"), model.dofs.index("theta_v")])
-    nd = 3 * (n + 1)
-    Mg, Gg, Kg, Sg, fg = (
-        np.zeros((nd, nd)),
-        np.zeros((nd, nd)),
-        np.zeros((nd, nd)),
-        np.zeros((nd, nd)),
-        np.zeros(nd),
-    )
-    for e in range(n):
-        x0 = e * h
-        t = P([0, 1])  # local ξ; x = x0 + hξ, dx = h dξ, d/dx = (1/h) d/dξ
-        zero = P([0])
-        Ns = [1 - t, zero, zero, t, zero, zero]
-        Nv = [
-            zero,
-            1 - 3 * t**2 + 2 * t**3,
-            h * (t - 2 * t**2 + t**3),
-            zero,
-            3 * t**2 - 2 * t**3,
-            h * (-(t**2) + t**3),
-        ]
-
-        def integ(p):
-            q = p.integ()
-            return h * (q(1.0) - q(0.0))
-
-        dofs = [3 * e + i for i in range(6)]
-        xs = x0 + h * t
-        motion = rhoA * (a * (Lb - xs) + 0.5 * (Lb**2 - xs**2))
-        for i in range(6):
-            fg[dofs[i]] += integ(rhoA * (Om**2 * (a + xs) * Ns[i] - dOm * (a + xs) * Nv[i]))
-            for j in range(6):
-                Mg[dofs[i], dofs[j]] += integ(rhoA * (Ns[i] * Ns[j] + Nv[i] * Nv[j]))
-                Gg[dofs[i], dofs[j]] += integ(rhoA * (Nv[i] * Ns[j] - Ns[i] * Nv[j]))
-                Kg[dofs[i], dofs[j]] += integ(
-                    EA * Ns[i].deriv() * Ns[j].deriv() / h**2
-                    + EI * Nv[i].deriv(2) * Nv[j].deriv(2) / h**4
-                )
-                Sg[dofs[i], dofs[j]] += integ(motion * Nv[i].deriv() * Nv[j].deriv() / h**2)
-    free = slice(3, nd)
-    M63, G63 = Mg[free, free], Gg[free, free]
-    K63 = (Kg + Om**2 * (Sg - Mg) + dOm * Gg)[free, free]
     sub = np.ix_(idx, idx)
     scale = np.abs(K63).max()
     # same integrals by two routes: round-off only (1e-11 of the largest entry)
@@ -177,7 +134,7 @@ def test_planar_special_case_is_eq_63(paper_section):
         S.C.toarray()[sub], 2 * Om * G63, rtol=0, atol=1e-11 * np.abs(M63).max() * Om
     )
     np.testing.assert_allclose(S.K.toarray()[sub], K63, rtol=0, atol=1e-11 * scale)
-    np.testing.assert_allclose(S.F[idx], fg[3:], rtol=0, atol=1e-11 * np.abs(fg).max())
+    np.testing.assert_allclose(S.F[idx], f63, rtol=0, atol=1e-11 * np.abs(f63).max())
     # and the out-of-plane w DOFs do not couple to the plane
     w_idx = np.r_[model.dofs.index("w"), model.dofs.index("theta_w")]
     assert np.abs(S.K.toarray()[np.ix_(w_idx, idx)]).max() == 0.0

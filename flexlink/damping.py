@@ -1,0 +1,116 @@
+"""Structural damping added to the gyroscopic ``C(t)`` of the model.
+
+``RayleighDamping`` is ``a M + b K_e`` (banded, cheap). ``ModalDamping``
+gives each of the lowest modes of the model at a reference support state
+its own ratio ``ζ_k`` and leaves the others undamped: ``C_ζ = (MΦ) diag(2ζ_k
+ω_k) (MΦ)ᵀ`` with mass-normalised real modes ``Φ`` of ``(K, M)``. It is of
+low rank, so the solver keeps the banded factorisation and adds it by the
+Woodbury identity.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _checks
+from . import banded as bd
+
+
+@dataclass(frozen=True)
+class RayleighDamping:
+    """``C_R = mass · M + stiffness · K_e`` (``K_e`` the elastic stiffness).
+
+    Parameters
+    ----------
+    mass : float
+        Mass-proportional coefficient ``a``, 1/s.
+    stiffness : float
+        Stiffness-proportional coefficient ``b``, s.
+    """
+
+    mass: float = 0.0
+    stiffness: float = 0.0
+
+    def __post_init__(self) -> None:
+        _checks.positive("mass", self.mass, allow_zero=True)
+        _checks.positive("stiffness", self.stiffness, allow_zero=True)
+
+    @classmethod
+    def from_ratios(cls, ratios, omegas) -> RayleighDamping:
+        """Coefficients giving damping ratios ``ratios = (ζ₁, ζ₂)`` at ``omegas = (ω₁, ω₂)`` rad/s.
+
+        ``ζ(ω) = a/(2ω) + bω/2``.
+        """
+        z = _checks.array1d("ratios", ratios, size=2, positive_values=True, allow_zero=True)
+        w = _checks.array1d("omegas", omegas, size=2, positive_values=True)
+        if w[0] == w[1]:
+            raise ValueError("omegas must be two different frequencies (rad/s)")
+        A = np.array([[1.0 / (2.0 * w[0]), w[0] / 2.0], [1.0 / (2.0 * w[1]), w[1] / 2.0]])
+        a, b = np.linalg.solve(A, z)
+        if a < 0.0 or b < 0.0:
+            raise ValueError(
+                f"ratios {z.tolist()} at omegas {w.tolist()} need a negative Rayleigh "
+                f"coefficient (a={a:.3g}, b={b:.3g}); choose ratios that do not fall faster "
+                "than 1/ω or rise faster than ω"
+            )
+        return cls(mass=float(a), stiffness=float(b))
+
+    def ratio(self, omega) -> np.ndarray:
+        """Damping ratio at frequency ``omega`` (rad/s)."""
+        w = np.asarray(omega, dtype=float)
+        return self.mass / (2.0 * w) + self.stiffness * w / 2.0
+
+
+@dataclass(frozen=True)
+class ModalDamping:
+    """Damping ratios for the lowest modes (``ratios[k]`` for mode ``k``), others undamped.
+
+    Parameters
+    ----------
+    ratios : sequence of float
+        ``ζ_k >= 0`` for the lowest ``len(ratios)`` modes.
+    state : SupportState, optional
+        Support state whose ``(K, M)`` define the modes (default: at rest;
+        the gyroscopic and α terms are left out so that the modes are real).
+    """
+
+    ratios: tuple
+    state: object = None
+
+    def __post_init__(self) -> None:
+        z = _checks.array1d("ratios", self.ratios, positive_values=True, allow_zero=True)
+        if z.size == 0:
+            raise ValueError("ratios must hold at least one damping ratio")
+        object.__setattr__(self, "ratios", tuple(float(x) for x in z))
+
+    def factors(self, model) -> tuple[np.ndarray, np.ndarray]:
+        """``(U, D)`` with ``C_ζ = U diag(D) Uᵀ``, ``U = MΦ`` (n_dof, m), ``D = 2ζω`` (m,)."""
+        from scipy.linalg import eigh
+        from scipy.sparse.linalg import eigsh
+
+        from .state import SupportState
+
+        state = SupportState() if self.state is None else self.state
+        m = len(self.ratios)
+        if m >= model.n_dof:
+            raise ValueError(f"ratios gives {m} modes but the model has only {model.n_dof} DOFs")
+        K = model.stiffness_band(state, include_alpha=False)
+        M = model.mass_band
+        if model.n_dof <= 400:
+            w2, Phi = eigh(bd.to_dense(K), bd.to_dense(M), subset_by_index=(0, m - 1))
+        else:
+            w2, Phi = eigsh(bd.to_sparse(K), k=m, M=bd.to_sparse(M), sigma=0.0, which="LM")
+            order = np.argsort(w2)
+            w2, Phi = w2[order], Phi[:, order]
+        if np.any(w2 <= 0.0):
+            raise ValueError(
+                "modal damping needs a stable reference state (positive (K, M) eigenvalues); "
+                "pass ModalDamping(ratios, state=...) with a state below the divergence speed"
+            )
+        Phi = Phi / np.sqrt(
+            np.einsum("ik,ik->k", Phi, np.column_stack([bd.matvec(M, Phi[:, k]) for k in range(m)]))
+        )
+        U = np.column_stack([bd.matvec(M, Phi[:, k]) for k in range(m)])
+        return U, 2.0 * np.asarray(self.ratios) * np.sqrt(w2)
