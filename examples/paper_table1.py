@@ -9,6 +9,8 @@ Run:  python examples/paper_table1.py
 
 from __future__ import annotations
 
+import argparse
+
 import numpy as np
 
 import flexlink as fl
@@ -40,6 +42,9 @@ def compute(n_elements: int = 40, speeds=(0, 1, 2, 3)) -> dict[str, np.ndarray]:
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="accepted for CI; the run is small")
+    parser.parse_args()
     speeds = (0, 1, 2, 3)
     result = compute(speeds=speeds)
     print("Thin beam, rotation axis at 45 deg: first three natural frequencies (rad/s)")

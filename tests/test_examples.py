@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -18,10 +19,58 @@ def test_paper_table1_example_reproduces_the_table():
     np.testing.assert_allclose(result["euler-bernoulli"], paper, rtol=0, atol=1e-4)
 
 
-def test_every_example_script_runs():
+def test_every_example_script_runs(tmp_path):
+    # CI sizes (--quick); each script must finish, print, and write its plot if it makes one
     for script in sorted((ROOT / "examples").glob("*.py")):
-        done = subprocess.run(
-            [sys.executable, str(script)], capture_output=True, text=True, timeout=600, cwd=ROOT
-        )
+        args = [sys.executable, str(script), "--quick"]
+        if "--out" in script.read_text():
+            args += ["--out", str(tmp_path)]
+        done = subprocess.run(args, capture_output=True, text=True, timeout=600, cwd=ROOT)
         assert done.returncode == 0, f"{script.name} failed:\n{done.stderr}"
         assert done.stdout.strip(), f"{script.name} printed nothing"
+        for line in done.stdout.splitlines():
+            if line.startswith("wrote "):
+                assert Path(line[6:]).stat().st_size > 10_000, line
+
+
+def _example(name):
+    return runpy.run_path(str(ROOT / "examples" / f"{name}.py"))
+
+
+def test_kane_example_stretch_settles_and_conventional_diverges():
+    ns = _example("kane_spinup")
+    result = ns["compute"](n_elements=8, dt=1e-2, speeds=(6.0,))
+    st, conv = result[6.0]["stretch"], result[6.0]["conventional"]
+    assert st["warning"] is None and conv["warning"] is not None
+    # Kane et al. (1987), Fig. 5: the tip dips to about −0.57 m and returns near zero
+    assert st["response"].tip("v").min() == pytest.approx(-0.574, abs=0.005)
+    assert abs(st["response"].tip("v")[-1]) < 0.02
+    assert abs(conv["response"].tip("v")[-1]) > 1e3
+
+
+def test_planar_example_reports_the_thick_beam_divergence():
+    ns = _example("paper_planar")
+    thick = ns["compute"](8.0, n_elements=20, dt=0.02)
+    # the FE axial divergence speed of α = 8 (modes at γ just below and above: oracle
+    # from test_rotating's divergence test); the check runs every 1 % of ω
+    w_div = 0.5 * np.pi * np.sqrt(8.0)
+    for theory in ("euler-bernoulli", "timoshenko"):
+        msg = thick[theory]["warning"]
+        assert msg is not None
+        speed = float(msg.split("|ω| = ")[1].split(" ")[0])
+        assert speed == pytest.approx(w_div, rel=0.03)
+
+
+def test_spatial_example_thick_timoshenko_deflects_a_third_more():
+    ns = _example("paper_spatial")
+    rows = ns["summary"](ns["compute"]("thick", n_elements=8, dt=1e-2))
+    eb, tb = rows["euler-bernoulli"], rows["timoshenko"]
+    # the paper's Figs. 13–15: lateral deflection about 1/3 larger, stretches identical.
+    # Oracle: the spin-up is quasi-static (15 s against periods of 1 ms), so the ratio is
+    # the static one for the centrifugal load q ∝ x of ω_x ω_y: bending 11qL⁴/120EI plus
+    # shear qL²/3µGA gives 1 + (40/11)(E/µG)(r_z/L)² = 1.3535. The centrifugal
+    # stiffening (Ω/ω₁)² ≈ 0.3 % and the rotary inertia are left: 1 %.
+    E_muG = 70e9 / (5 / 6 * 27e9)
+    r2 = (4e-7 / 1e-4) / (64 * 2e-7 / 1e-4)
+    assert tb["v"] / eb["v"] == pytest.approx(1 + 40 / 11 * E_muG * r2, rel=0.01)
+    assert tb["s"] / eb["s"] == pytest.approx(1.0, abs=1e-3)

@@ -1,0 +1,131 @@
+"""Kane, Ryan & Banerjee (1987): a cantilever spun up about its root.
+
+A 10 m beam (ρA = 1.2 kg/m, EI = 1.4e4 N·m², EA = 2.8e7 N) is spun up with
+``Ω(t) = (Ωs/Ts)(t − (Ts/2π) sin(2πt/Ts))`` over Ts = 15 s to Ωs = 4, 6 and
+10 rad/s, then held. The stretch formulation (flexlink's default) keeps the
+centrifugal stiffening: the tip deflects backwards during the ramp and
+settles. The conventional linear model (``motion_induced_stiffness=False``)
+loses it and diverges as soon as Ω passes the first bending frequency
+(3.80 rad/s); flexlink says so with an ``InstabilityWarning``.
+
+Run:  python examples/kane_spinup.py [--quick] [--out DIR]
+Writes ``kane_spinup.png`` (tip deflection and tip stretch, both models).
+"""
+
+from __future__ import annotations
+
+import argparse
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+import flexlink as fl
+
+L, RHO_A, EI, EA = 10.0, 1.2, 1.4e4, 2.8e7
+RAMP = 15.0
+
+
+def kane_model(n_elements: int = 16, motion_induced_stiffness: bool = True) -> fl.BeamModel:
+    """The Kane beam with Euler–Bernoulli elements (no rotary inertia, as in the paper)."""
+    beam = fl.Beam.from_table(
+        [0.0, L],
+        EA=EA,
+        EI_y=EI,
+        EI_z=EI,
+        rhoA=RHO_A,
+        rhoI_y=0.0,
+        rhoI_z=0.0,
+        n_elements=n_elements,
+        theory="euler-bernoulli",
+    )
+    return fl.BeamModel(beam, motion_induced_stiffness=motion_induced_stiffness)
+
+
+def compute(
+    n_elements: int = 16, dt: float = 1e-3, speeds=(4.0, 6.0, 10.0), t_end: float = 20.0
+) -> dict:
+    """Responses of both models for each final speed: ``{Ωs: {"stretch": ..., "conventional": ...}}``.
+
+    Each entry also carries the instability warning text (``None`` when stable).
+    """
+    out = {}
+    models = {
+        "stretch": kane_model(n_elements),
+        "conventional": kane_model(n_elements, motion_induced_stiffness=False),
+    }
+    for Ws in speeds:
+        motion = fl.SpinUp(axis=[0, 0, 1], omega_final=Ws, ramp_time=RAMP)
+        out[Ws] = {}
+        for name, model in models.items():
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always", fl.InstabilityWarning)
+                resp = fl.simulate(model, motion, t_end=t_end, dt=dt)
+            msgs = [str(w.message) for w in caught if issubclass(w.category, fl.InstabilityWarning)]
+            out[Ws][name] = {"response": resp, "warning": msgs[0] if msgs else None}
+    return out
+
+
+def plot(result: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    speeds = sorted(result)
+    fig, axes = plt.subplots(2, len(speeds), figsize=(4.2 * len(speeds), 6.4), sharex=True)
+    axes = np.atleast_2d(axes).reshape(2, len(speeds))
+    for k, Ws in enumerate(speeds):
+        st = result[Ws]["stretch"]["response"]
+        cv = result[Ws]["conventional"]["response"]
+        ax = axes[0, k]
+        ax.plot(st.t, st.tip("v"), label="stretch (flexlink)")
+        ax.plot(cv.t, cv.tip("v"), "--", label="conventional")
+        lim = 1.5 * np.abs(st.tip("v")).max()
+        ax.set_ylim(-lim, lim)
+        ax.set_title(f"Ωs = {Ws:g} rad/s")
+        ax.set_ylabel("tip deflection v (m)")
+        if result[Ws]["conventional"]["warning"]:
+            ax.text(0.02, 0.04, "conventional model diverges\n(off scale)", transform=ax.transAxes)
+        ax.legend(loc="upper right", fontsize=8)
+        ax = axes[1, k]
+        ax.plot(st.t, 1e3 * st.tip("s"))
+        ax.set_ylabel("tip stretch s (mm)")
+        ax.set_xlabel("t (s)")
+    fig.suptitle("Kane-Ryan-Banerjee spin-up, Ts = 15 s")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="small sizes (CI)")
+    parser.add_argument("--out", type=Path, default=Path("examples/output"), help="PNG directory")
+    args = parser.parse_args()
+    size = dict(n_elements=8, dt=1e-2) if args.quick else dict(n_elements=16, dt=1e-3)
+    result = compute(**size)
+    print(f"Kane spin-up, {size['n_elements']} elements, dt = {size['dt']:g} s")
+    print(f"{'Ωs':>6} {'min tip v (m)':>14} {'tip v at 20 s':>14} {'tip s (mm)':>11}  conventional")
+    for Ws, r in result.items():
+        st = r["stretch"]["response"]
+        conv = r["conventional"]
+        state = (
+            "diverges: " + conv["warning"].split(":")[0]
+            if conv["warning"]
+            else f"stable, tip v {conv['response'].tip('v')[-1]:.3g} m"
+        )
+        print(
+            f"{Ws:6g} {st.tip('v').min():14.4f} {st.tip('v')[-1]:14.4f} "
+            f"{1e3 * st.tip('s')[-1]:11.4f}  {state}"
+        )
+        if r["stretch"]["warning"]:
+            print("  stretch model warning:", r["stretch"]["warning"])
+    args.out.mkdir(parents=True, exist_ok=True)
+    png = args.out / "kane_spinup.png"
+    plot(result, png)
+    print(f"wrote {png}")
+
+
+if __name__ == "__main__":
+    main()
