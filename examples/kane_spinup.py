@@ -45,7 +45,7 @@ def kane_model(n_elements: int = 16, motion_induced_stiffness: bool = True) -> f
 def compute(
     n_elements: int = 16, dt: float = 1e-3, speeds=(4.0, 6.0, 10.0), t_end: float = 20.0
 ) -> dict:
-    """Responses of both models for each final speed: ``{Ωs: {"stretch": ..., "conventional": ...}}``.
+    """Both models for each final speed: ``{Ωs: {"stretch": ..., "conventional": ...}}``.
 
     Each entry also carries the instability warning text (``None`` when stable).
     """
