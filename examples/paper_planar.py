@@ -70,7 +70,7 @@ def compute(alpha: float, n_elements: int = 100, dt: float = 0.01, t_end: float 
 
 def root_stresses(resp: fl.Response) -> tuple[np.ndarray, np.ndarray]:
     """Axial and bending stress at x = 0 (R* = 0.1 L), in units of E (strains)."""
-    st = resp.stresses(x=[0.0], r_v=R_STAR, r_w=0.0)
+    st = resp.stress(x=[0.0], r_v=R_STAR, r_w=0.0)
     E = resp.model.beam.properties.E[0]
     return st.axial[:, 0] / E, st.bending_v[:, 0] / E
 

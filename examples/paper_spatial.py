@@ -80,7 +80,7 @@ def plot(results: dict, path: Path) -> None:
             axes[i, 1].plot(r.t, r.tip("w"), style, label=theory)
             axes[i, 2].plot(r.t, r.tip("s"), style, label=theory)
             rs = CASES[case]["r_star"] or 0.5 * math.sqrt(12 * 4e-7 / CASES[case]["A"])
-            st = r.stresses(x=[0.0], r_v=rs, r_w=rs)
+            st = r.stress(x=[0.0], r_v=rs, r_w=rs)
             axes[i, 3].plot(r.t, st.axial[:, 0] / 1e6, style, label=f"axial, {theory}")
             axes[i, 3].plot(r.t, st.bending_v[:, 0] / 1e6, style, label=f"bending v, {theory}")
         c = CASES[case]

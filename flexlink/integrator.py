@@ -154,20 +154,6 @@ class _Problem:
         out[..., :per] = x.reshape(x.shape[:-1] + (-1, per))
         return out.reshape(x.shape[:-1] + (self.n_full,))
 
-    def output(self, m: int):
-        """Output arrays ``(3, m, n_full)`` and ``slot(j)``, the view that output ``j`` fills."""
-        if self.free is None:
-            out = np.empty((3, m, self.n_full))
-            return out, lambda j: out[:, j]
-        out = np.zeros((3, m, self.n_full))
-        per = len(_IN_PLANE_LOCAL)
-        nodal = out.reshape(3, m, -1, 5)
-        return out, lambda j: nodal[:, j, :, :per]
-
-    def shaped(self, x: np.ndarray) -> np.ndarray:
-        """``(3, n)`` sub-problem rows in the shape of an output slot."""
-        return x if self.free is None else x.reshape(3, -1, len(_IN_PLANE_LOCAL))
-
     def restrict(self, x: np.ndarray) -> np.ndarray:
         return x if self.free is None else x[..., self.free]
 
@@ -320,6 +306,7 @@ class _Stepper:
             for Z, other in ((self.buf[0], self.buf[1]), (self.buf[1], self.buf[0]))
         ]
         self._which = 0
+        self._current = [self.buf[0][1:4], self.buf[1][1:4]]
         self.lu = None
         self.piv = None
         self.q_prev = None
@@ -336,7 +323,7 @@ class _Stepper:
     @property
     def current(self) -> np.ndarray:
         """``(3, n)`` view of ``(d, ḋ, d̈)`` at the last completed step."""
-        return self.buf[self._which][1:4]
+        return self._current[self._which]
 
     @property
     def tip_value(self) -> float:
@@ -598,11 +585,10 @@ def simulate(
 
     n_out = 1 + n_steps // output_every + (1 if n_steps % output_every else 0)
     times = np.empty(n_out)
-    # (d, ḋ, d̈) time-major in full free-DOF layout; `slot(j)` is the view a step writes.
-    traj, slot = problem.output(n_out)
+    traj = np.empty((n_out, 3, problem.n))  # (d, ḋ, d̈) per output, sub-problem DOFs
     kins = list(kin0[0] + kin0[1] + kin0[2] + kin0[3] + kin0[4])
     times[0] = 0.0
-    slot(0)[...] = problem.shaped(stepper.current)
+    traj[0] = stepper.current
     j = 1
     af = scheme.alpha_f
     h_step = h
@@ -616,6 +602,7 @@ def simulate(
     kin, q = kin0, motion_scalars(kin0)
     floors = _check_floors(model) if check_stability else (0.0, 0.0)
     s_lo = s_hi = a_lo = a_hi = math.nan  # forces a check on the first step
+    t_stable = 0.0  # time of the last check that found the model stable
     kinematics = mot.kinematics
     is_steady = mot.is_steady
     check = check_stability
@@ -657,17 +644,20 @@ def simulate(
                 s_lo, s_hi, a_lo, a_hi = _check_window(q, *floors)
                 msg = _stability_message(model, stepper, q, kin, t_star)
                 if msg:
+                    msg = _onset(model, stepper, kinematics, t_stable, t_star, msg)
                     warned.append(msg)
                     check = False
                     warnings.warn(msg, InstabilityWarning, stacklevel=2)
+                else:
+                    t_stable = t_star
             if k % output_every == 0 or k == n_steps:
                 times[j] = t_new
-                slot(j)[...] = problem.shaped(stepper.current)
+                traj[j] = stepper._current[stepper._which]
                 kn = kin if af == 0.0 else kinematics(t_new)
                 kins += kn[0] + kn[1] + kn[2] + kn[3] + kn[4]
                 j += 1
-                if (k & 1023) == 0:
-                    progress_bar.update(t_new)
+            if (k & 1023) == 0:
+                progress_bar.update(t_new)
     except KeyboardInterrupt:
         status, message = "interrupted", f"interrupted by the user at t = {t:g} s"
         warnings.warn(
@@ -681,7 +671,7 @@ def simulate(
         status, message = "failed", error
     # A non-finite value reaches every DOF through the banded solve, so the tip
     # check above catches it; the final scan is the guarantee.
-    good = np.isfinite(traj[:, :j]).all(axis=(0, 2))
+    good = np.isfinite(traj[:j]).all(axis=(1, 2))
     if not good.all():
         j = int(np.argmin(good))
         status = "failed"
@@ -690,9 +680,9 @@ def simulate(
     resp = Response(
         model=model,
         t=times[:j].copy(),
-        d=traj[0, :j],
-        d_dot=traj[1, :j],
-        d_ddot=traj[2, :j],
+        d=problem.expand(traj[:j, 0]),
+        d_dot=problem.expand(traj[:j, 1]),
+        d_ddot=problem.expand(traj[:j, 2]),
         kinematics=np.array(kins[: 15 * j], dtype=float).reshape(j, 5, 3),
         status=status,
         message=message,
@@ -733,13 +723,27 @@ def _check_window(q: list[float], w2_floor: float, a_floor: float):
     """Bounds on ``ω²`` and ``Ā_Ox`` within which the last stability check still holds.
 
     The frozen-state check is repeated when ``ω²`` or ``Ā_Ox`` moves by more
-    than 2 % (``ω`` by 1 %); changes below ``w2_floor`` (1 % of the lowest bending frequency
-    squared) and ``a_floor`` cannot destabilise the beam.
+    than 10 % (``ω`` by 5 %); the onset is then located by bisection in time
+    (:func:`_onset`). Changes below ``w2_floor`` (1 % of the lowest bending
+    frequency squared) and ``a_floor`` cannot destabilise the beam.
     """
     s = q[7] + q[8] + q[9]
-    ds = 0.02 * max(s, w2_floor)
-    da = 0.02 * max(abs(q[13]), a_floor)
+    ds = 0.1 * max(s, w2_floor)
+    da = 0.1 * max(abs(q[13]), a_floor)
     return (s - ds, s + ds, q[13] - da, q[13] + da)
+
+
+def _onset(model, stepper, kinematics, t_ok: float, t_bad: float, msg: str) -> str:
+    """Bisect ``[t_ok, t_bad]`` for the first unstable time (to 1/128 of the interval)."""
+    for _ in range(7):
+        t_mid = 0.5 * (t_ok + t_bad)
+        kin = kinematics(t_mid)
+        m = _stability_message(model, stepper, motion_scalars(kin), kin, t_mid)
+        if m:
+            t_bad, msg = t_mid, m
+        else:
+            t_ok = t_mid
+    return msg
 
 
 def _check_floors(model: BeamModel) -> tuple[float, float]:

@@ -140,7 +140,7 @@ class Response:
         out = self.model.interpolate(d, name, x)
         return out[0] if (t is not None and np.ndim(t) == 0) else out
 
-    def stresses(self, x=None, t=None, *, r_v: float, r_w: float) -> Stresses:
+    def stress(self, x=None, t=None, *, r_v: float, r_w: float) -> Stresses:
         """Axial and bending stresses (Eqs. 82–84) at ``x`` (default nodes) and times ``t``."""
         d = self.d if t is None else self.deformation_at(t)
         return stresses(self.model, d, x, r_v=r_v, r_w=r_w)

@@ -348,8 +348,8 @@ def test_conventional_model_warns_at_its_first_bending_frequency():
     assert len(rec) == 1
     assert "t = " in str(rec[0].message) and "rad/s" in str(rec[0].message)
     speed = float(str(rec[0].message).split("|ω| = ")[1].split(" ")[0])
-    # checks run each 2 % change of ω², so the speed is named within 1 %
-    assert speed == pytest.approx(w1, rel=0.012)
+    # the onset is bisected to 1/128 of a 5 % window of ω: named within 0.2 %
+    assert speed == pytest.approx(w1, rel=0.002)
     assert resp.warnings and np.abs(resp.tip("v")[-1]) > 100.0  # it diverged
     # the stretch model at Ωs = 10 is stable all the way: no warning
     with warnings.catch_warnings():
@@ -461,5 +461,5 @@ def test_plain_callable_motion_and_applied_load():
     assert resp.tip("v")[-1] == pytest.approx(P * L**3 / (3 * KANE["EI"]), rel=1e-8)
     # root bending stress −E R* v''(0) = −E R* P L / EI: the curvature of a tip-loaded
     # cantilever is linear, which Hermite elements represent exactly
-    sig = resp.stresses(x=[0.0], t=resp.t[-1], r_v=0.05, r_w=0.0)
+    sig = resp.stress(x=[0.0], t=resp.t[-1], r_v=0.05, r_w=0.0)
     assert sig.bending_v[0] == pytest.approx(-7e10 * 0.05 * P * L / KANE["EI"], rel=1e-8)
