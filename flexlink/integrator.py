@@ -433,7 +433,12 @@ class _Progress:
         sys.stderr.write(f"\rflexlink [{bar:<30}] {100 * frac:5.1f}%  t={t:.4g} s  eta {eta:.1f} s")
         sys.stderr.flush()
 
-    def close(self) -> None:
+    def close(self, t: float | None = None) -> None:
+        """End the line; an explicitly requested bar always shows its final state."""
+        if self.enabled and not self.auto and t is not None:
+            self.last = -math.inf
+            self.shown = True
+            self.update(t)
         if self.shown:
             sys.stderr.write("\n")
             sys.stderr.flush()
@@ -666,7 +671,7 @@ def simulate(
         )
     finally:
         overflow.__exit__(None, None, None)
-        progress_bar.close()
+        progress_bar.close(t)
     if error is not None:
         status, message = "failed", error
     # A non-finite value reaches every DOF through the banded solve, so the tip

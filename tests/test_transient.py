@@ -463,3 +463,13 @@ def test_plain_callable_motion_and_applied_load():
     # cantilever is linear, which Hermite elements represent exactly
     sig = resp.stress(x=[0.0], t=resp.t[-1], r_v=0.05, r_w=0.0)
     assert sig.bending_v[0] == pytest.approx(-7e10 * 0.05 * P * L / KANE["EI"], rel=1e-8)
+
+
+def test_progress_bar_on_request(capsys):
+    # progress=True draws the bar on stderr (at least its final state) and ends the line
+    model = kane_model(n=16)
+    fl.simulate(model, fl.SpinUp([0, 0, 1], 6.0, 15.0), 2.0, 1e-2, progress=True)
+    err = capsys.readouterr().err
+    assert "flexlink [" in err and "%" in err and err.endswith("\n")
+    fl.simulate(model, fl.SpinUp([0, 0, 1], 6.0, 15.0), 2.0, 1e-2, progress=False)
+    assert capsys.readouterr().err == ""
