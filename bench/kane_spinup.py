@@ -19,41 +19,30 @@ Run:  OMP_NUM_THREADS=1 python bench/kane_spinup.py [--no-exudyn]
 from __future__ import annotations
 
 import argparse
-import math
+import runpy
 import time
+from pathlib import Path
 
 import numpy as np
 
 import flexlink as fl
 
-L, RHO_A, EI, EA = 10.0, 1.2, 1.4e4, 2.8e7
-OMEGA_S, RAMP, T_END = 6.0, 15.0, 20.0
+# The beam is the example's (examples/kane_spinup.py), so both measure the same model.
+EXAMPLE = runpy.run_path(str(Path(__file__).resolve().parents[1] / "examples" / "kane_spinup.py"))
+L, RHO_A, EI, EA = (EXAMPLE[k] for k in ("L", "RHO_A", "EI", "EA"))
+OMEGA_S, RAMP, T_END = 6.0, EXAMPLE["RAMP"], 20.0
+MOTION = fl.SpinUp(axis=[0, 0, 1], omega_final=OMEGA_S, ramp_time=RAMP)
 
 
 def theta(t: float) -> float:
-    """Angle of the spin-up profile, rad."""
-    if t < RAMP:
-        k = 2.0 * math.pi / RAMP
-        return OMEGA_S / RAMP * (0.5 * t * t + (math.cos(k * t) - 1.0) / (k * k))
-    return OMEGA_S * (t - 0.5 * RAMP)
+    """Angle turned by the spin-up profile at ``t``, rad (prescribed to Exudyn's hub)."""
+    return MOTION.speed(t)[2]
 
 
 def flexlink_run(n_elements: int, dt: float) -> tuple[float, float, int]:
-    beam = fl.Beam.from_table(
-        [0.0, L],
-        EA=EA,
-        EI_y=EI,
-        EI_z=EI,
-        rhoA=RHO_A,
-        rhoI_y=0.0,
-        rhoI_z=0.0,
-        n_elements=n_elements,
-        theory="euler-bernoulli",
-    )
-    model = fl.BeamModel(beam)
-    motion = fl.SpinUp(axis=[0, 0, 1], omega_final=OMEGA_S, ramp_time=RAMP)
+    model = EXAMPLE["kane_model"](n_elements)
     t0 = time.perf_counter()
-    resp = fl.simulate(model, motion, T_END, dt)
+    resp = fl.simulate(model, MOTION, T_END, dt)
     wall = time.perf_counter() - t0
     return wall, float(resp.tip("v").min()), resp.info["steps"]
 
@@ -137,9 +126,8 @@ def main() -> None:
     args = parser.parse_args()
     flexlink_run(16, 1e-2)  # warm up (imports, caches)
     _, ref, _ = flexlink_run(32, 2.5e-4)
-    print(
-        f"Kane spin-up, Ωs = {OMEGA_S} rad/s, {T_END} s; flexlink converged min tip v = {ref:.7f} m"
-    )
+    print(f"Kane spin-up, Ωs = {OMEGA_S} rad/s, {T_END} s")
+    print(f"flexlink converged (32 elements, dt = 2.5e-4 s): min tip v = {ref:.7f} m")
     print(
         f"{'code':>9} {'elements':>8} {'dt':>8} {'wall (s)':>9} {'steps/s':>9} "
         f"{'min tip v':>11} {'error':>9}"
