@@ -573,6 +573,17 @@ def simulate(
                 "in_plane=True needs a motion in the b x-y plane (omega along z, root "
                 "acceleration and gravity in the plane); leave in_plane=None to decide"
             )
+        if modal is not None or load_fn is not None:
+            raise ValueError(
+                "in_plane=True cannot take modal damping or a load callable (their "
+                "out-of-plane parts are not known in advance); leave in_plane=None"
+            )
+        for name, x in (("initial d0", d0), ("initial v0", v0), ("load", load_vec)):
+            if x is not None and not _in_plane_vector(model, x):
+                raise ValueError(
+                    f"in_plane=True would drop the out-of-plane (w, theta_w) entries of "
+                    f"{name}; leave in_plane=None to integrate them"
+                )
     cache = model.__dict__.setdefault("_simulate_problems", {})
     problem = cache.get(bool(in_plane))
     if problem is None:
