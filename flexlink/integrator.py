@@ -11,12 +11,12 @@ enters through 16 scalars ``q = (1, ω, α, ωᵢωⱼ, Ā_O − g)`` at ``t*``,
 ``S`` and ``F`` are *linear* in ``q``. So the driver folds the scheme's
 coefficients into the model's component stacks once, and a step is:
 
-* ``S = q @ W`` over the union sparsity pattern of the band, scattered
-  into LAPACK's layout; one ``dgbsv`` (factorise and solve) — or only
-  ``dgbtrs`` while the support state does not change;
+* ``S = q @ W`` straight into LAPACK's band layout (for large models over
+  the union sparsity pattern, then scattered); one ``dgbsv`` (factorise and
+  solve), or only ``dgbtrs`` while the support state does not change;
 * ``M x_M − Σ ωᵢ 2Gᵢ x_C`` as *one* ``dgbmv`` on the constant
   block-diagonal band ``[M; −2G_x; −2G_y; −2G_z]`` (no ``C`` is formed);
-* ``F* +`` that, as one product ``[q, 1, 1, 1, 1] @ [W_F; Y]``;
+* ``F* +`` that, as one product ``[q, 1, ω_x, ω_y, ω_z] @ [W_F; Y]``;
 * ``(d, ḋ, d̈)_{n+1} = U @ (d_{n+1}, d_n, ḋ_n, d̈_n)``, one small product.
 
 About fifteen numpy/LAPACK calls per step, none of them dense in ``n``.
@@ -37,72 +37,25 @@ from scipy.linalg import blas, lapack
 from . import _checks
 from . import banded as bd
 from .damping import ModalDamping, RayleighDamping
-from .model import BeamModel
+from .model import (
+    N_Q,
+    BeamModel,
+    components,
+    gyro_map,
+    load_map,
+    motion_scalars,
+    stiffness_map,
+)
 from .motion import Motion, as_motion
 from .response import Response, SimulationError
 from .schemes import Newmark, Scheme
 from .state import SupportState
 
 KL = bd.KL
-_D = bd.KL + bd.KU  # column of the main diagonal in a (n, LDAB) band row
-N_Q = 16
-#: Order of the motion scalars ``q``.
-Q_NAMES = (
-    "1", "w_x", "w_y", "w_z", "a_x", "a_y", "a_z",
-    "w_xx", "w_yy", "w_zz", "w_xy", "w_xz", "w_yz", "A_x", "A_y", "A_z",
-)  # fmt: skip
 
 
-#: Warned when the frozen-state linearized model is unstable.
 class InstabilityWarning(UserWarning):
     """The linearized model is unstable for the current support state."""
-
-
-def motion_scalars(kin) -> list[float]:
-    """The 16 scalars ``q`` of a kinematics tuple ``(V_O, ω, Ā_O, α, g)``."""
-    _, w, a, al, g = kin
-    wx, wy, wz = w
-    return [
-        1.0, wx, wy, wz, al[0], al[1], al[2],
-        wx * wx, wy * wy, wz * wz, wx * wy, wx * wz, wy * wz,
-        a[0] - g[0], a[1] - g[1], a[2] - g[2],
-    ]  # fmt: skip
-
-
-def _stiffness_map(on: float) -> np.ndarray:
-    """``(13, 16)``: components ``[M, K_e, G_x..K_N2]`` of ``K(q)`` (α included)."""
-    L = np.zeros((13, N_Q))
-    L[1, 0] = 1.0
-    for i in range(3):
-        L[2 + i, 4 + i] = 1.0  # α_i G_i
-    for k in range(6):
-        L[5 + k, 7 + k] = 1.0  # ω_iω_j Q_ij
-    L[11, 13] = -on  # −Ā_Ox K_N1
-    L[12, 8] = L[12, 9] = on  # (ω_y²+ω_z²) K_N2
-    return L
-
-
-def _gyro_map() -> np.ndarray:
-    """``(13, 16)``: components of ``C = 2 Σ ωᵢ Gᵢ``."""
-    L = np.zeros((13, N_Q))
-    for i in range(3):
-        L[2 + i, 1 + i] = 2.0
-    return L
-
-
-def _load_map() -> np.ndarray:
-    """``(6, 16)``: coefficients of the load components (see ``model.load_coefficients``)."""
-    L = np.zeros((6, N_Q))
-    L[0, 13] = L[1, 14] = L[2, 15] = -1.0
-    L[3, 8] = L[3, 9] = 1.0
-    L[4, 6] = L[4, 10] = -1.0
-    L[5, 11] = -1.0
-    L[5, 5] = 1.0
-    return L
-
-
-def _components(model: BeamModel) -> np.ndarray:
-    return np.concatenate([model.mass_band[None], model.stiffness_stack])
 
 
 #: Free-DOF positions of the in-plane fields (s, v, θ_v) within a node.
@@ -121,7 +74,7 @@ class _Problem:
     """
 
     def __init__(self, model: BeamModel, in_plane: bool = False) -> None:
-        comps = _components(model)
+        comps = components(model)
         self.n_full = model.n_dof
         if not in_plane:
             self.free = None
@@ -227,8 +180,8 @@ class _Stepper:
         cM = (1.0 - am) / (b * h * h)
         cC = (1.0 - af) * g / (b * h)
         cK = 1.0 - af
-        LK = _stiffness_map(on)
-        LS = cK * LK + cC * _gyro_map()
+        LK = stiffness_map(on)
+        LS = cK * LK + cC * gyro_map()
         LS[0, 0] += cM
         rayleigh = damping if isinstance(damping, RayleighDamping) else None
         a_R = rayleigh.mass if rayleigh else 0.0
@@ -255,7 +208,7 @@ class _Stepper:
         self.Kfree = np.zeros((self.nK, n * self.ldab))
         self.Kfree[:, self.idx] = Kf[: self.nK]
         self.Kbuf = np.empty((n, self.ldab))
-        WF = (_load_map().T @ P.loads)[rows]
+        WF = (load_map().T @ P.loads)[rows]
         if load_vec is not None:
             WF[0] += P.restrict(load_vec)
         # z = T @ (d, ḋ, d̈)_n: x_M (Rayleigh's a M folded in), then x_C once per block.

@@ -60,38 +60,95 @@ class System:
     F: np.ndarray
 
 
+#: Number of motion scalars; see :func:`motion_scalars`.
+N_Q = 16
+#: Names of the motion scalars ``q``, in order.
+Q_NAMES = (
+    "1", "w_x", "w_y", "w_z", "a_x", "a_y", "a_z",
+    "w_xx", "w_yy", "w_zz", "w_xy", "w_xz", "w_yz", "A_x", "A_y", "A_z",
+)  # fmt: skip
+
+
+def motion_scalars(kin) -> list[float]:
+    """The 16 scalars ``q`` of the motion that ``K``, ``C`` and ``F`` are linear in.
+
+    ``q = (1, ω_x, ω_y, ω_z, α_x, α_y, α_z, ω_x², ω_y², ω_z², ω_xω_y, ω_xω_z,
+    ω_yω_z, A_x, A_y, A_z)`` with ``A = Ā_O − g``, from a kinematics tuple
+    ``(V_O, ω, Ā_O, α, g)`` of 3-vectors (see :meth:`flexlink.Motion.kinematics`).
+    """
+    _, w, a, al, g = kin
+    wx, wy, wz = w
+    return [
+        1.0, wx, wy, wz, al[0], al[1], al[2],
+        wx * wx, wy * wy, wz * wz, wx * wy, wx * wz, wy * wz,
+        a[0] - g[0], a[1] - g[1], a[2] - g[2],
+    ]  # fmt: skip
+
+
+def state_scalars(state: SupportState) -> list[float]:
+    """:func:`motion_scalars` of a :class:`SupportState`."""
+    return motion_scalars(
+        (state.velocity, state.omega, state.acceleration, state.alpha, state.gravity)
+    )
+
+
+def stiffness_map(on: float = 1.0) -> np.ndarray:
+    """``(13, 16)``: coefficients of ``[M, *STIFFNESS_COMPONENTS]`` in ``K`` per scalar of ``q``.
+
+    ``on`` scales the motion-induced stiffness ``K_N1``, ``K_N2`` (0 for the
+    conventional model). Row 0 (``M``) is zero: ``K`` has no mass term.
+    """
+    L = np.zeros((13, N_Q))
+    L[1, 0] = 1.0  # K_e
+    for i in range(3):
+        L[2 + i, 4 + i] = 1.0  # α_i G_i
+    for k in range(6):
+        L[5 + k, 7 + k] = 1.0  # ω_iω_j Q_ij
+    L[11, 13] = -on  # −Ā_Ox K_N1
+    L[12, 8] = L[12, 9] = on  # (ω_y²+ω_z²) K_N2
+    return L
+
+
+def gyro_map() -> np.ndarray:
+    """``(13, 16)``: coefficients of ``[M, *STIFFNESS_COMPONENTS]`` in ``C = 2 Σ ωᵢGᵢ``."""
+    L = np.zeros((13, N_Q))
+    for i in range(3):
+        L[2 + i, 1 + i] = 2.0
+    return L
+
+
+def load_map() -> np.ndarray:
+    """``(6, 16)``: coefficients of :data:`LOAD_COMPONENTS` in ``F`` per scalar of ``q``.
+
+    ``F = −Σ A_i f⁰_i + (ω_y²+ω_z²) f¹_s − (α_z + ω_xω_y) f¹_v − (ω_xω_z − α_y) f¹_w``.
+    """
+    L = np.zeros((6, N_Q))
+    L[0, 13] = L[1, 14] = L[2, 15] = -1.0
+    L[3, 8] = L[3, 9] = 1.0
+    L[4, 6] = L[4, 10] = -1.0
+    L[5, 11] = -1.0
+    L[5, 5] = 1.0
+    return L
+
+
 def stiffness_coefficients(
     state: SupportState, *, motion_induced_stiffness: bool = True, include_alpha: bool = True
 ) -> np.ndarray:
     """Scalars multiplying :data:`STIFFNESS_COMPONENTS` for ``state``, shape (12,)."""
-    wx, wy, wz = state.omega
-    ax, ay, az = state.alpha if include_alpha else (0.0, 0.0, 0.0)
-    a_x = state.effective_acceleration[0]
-    on = 1.0 if motion_induced_stiffness else 0.0
-    return np.array(
-        [
-            1.0,
-            ax,
-            ay,
-            az,
-            wx * wx,
-            wy * wy,
-            wz * wz,
-            wx * wy,
-            wx * wz,
-            wy * wz,
-            -on * a_x,
-            on * (wy * wy + wz * wz),
-        ]
-    )
+    q = np.array(state_scalars(state))
+    if not include_alpha:
+        q[4:7] = 0.0
+    return (stiffness_map(1.0 if motion_induced_stiffness else 0.0) @ q)[1:]
 
 
 def load_coefficients(state: SupportState) -> np.ndarray:
     """Scalars multiplying :data:`LOAD_COMPONENTS` for ``state``, shape (6,)."""
-    wx, wy, wz = state.omega
-    ax, ay, az = state.alpha
-    a = state.effective_acceleration
-    return np.array([-a[0], -a[1], -a[2], wy * wy + wz * wz, -(az + wx * wy), -(wx * wz - ay)])
+    return load_map() @ np.array(state_scalars(state))
+
+
+def components(model: BeamModel) -> np.ndarray:
+    """``[M, *STIFFNESS_COMPONENTS]`` of a model stacked, bands ``(13, n_dof, LDAB)``."""
+    return np.concatenate([model.mass_band[None], model.stiffness_stack])
 
 
 class BeamModel:

@@ -11,7 +11,14 @@ import numpy as np
 
 from . import banded as bd
 from .beam import _PROPERTY_NAMES, Beam, SpanProperties
-from .model import BeamModel
+from .model import (
+    BeamModel,
+    components,
+    gyro_map,
+    load_map,
+    motion_scalars,
+    stiffness_map,
+)
 from .stress import Stresses, stresses
 
 
@@ -147,21 +154,17 @@ class Response:
 
     # -------------------------------------------------------------- energies
     def _scalars(self) -> np.ndarray:
-        from .integrator import motion_scalars
-
         return np.array([motion_scalars(tuple(map(tuple, k))) for k in self.kinematics])
 
     def energies(self) -> Energies:
         """Kinetic, strain and motion energies at the output times (see :class:`Energies`)."""
-        from .integrator import _components, _load_map, _stiffness_map
-
         m = self.model
         q = self._scalars()
-        load = -np.einsum("ti,ti->t", (q @ _load_map().T) @ m.load_stack, self.d)
+        load = -np.einsum("ti,ti->t", (q @ load_map().T) @ m.load_stack, self.d)
         q[:, 4:7] = 0.0  # α terms are skew: no energy
         on = 1.0 if m.motion_induced_stiffness else 0.0
-        coef = q @ _stiffness_map(on).T  # (m, 13)
-        comps = _components(m)
+        coef = q @ stiffness_map(on).T  # (m, 13)
+        comps = components(m)
         quad = np.empty((self.t.size, 13))
         for c in range(13):
             if c in (2, 3, 4):  # skew G: zero quadratic form
@@ -185,8 +188,6 @@ class Response:
         damping and applied loads (``simulate(load=...)``) are not, because
         their share on the root node is not part of the free-DOF model.
         """
-        from .integrator import _gyro_map, _load_map, _stiffness_map
-
         m = self.model
         if self.info.get("applied_load"):
             warnings.warn(
@@ -196,9 +197,9 @@ class Response:
             )
         q = self._scalars()
         on = 1.0 if m.motion_induced_stiffness else 0.0
-        Kc = q @ _stiffness_map(on).T  # (m, 13)
-        Cc = q @ _gyro_map().T
-        Fc = q @ _load_map().T  # (m, 6)
+        Kc = q @ stiffness_map(on).T  # (m, 13)
+        Cc = q @ gyro_map().T
+        Fc = q @ load_map().T  # (m, 6)
         blocks, loads = m.root_blocks, m.root_loads
         node1 = slice(0, 5)
         d, v, a = self.d[:, node1], self.d_dot[:, node1], self.d_ddot[:, node1]
