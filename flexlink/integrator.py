@@ -160,9 +160,10 @@ def _positive_definite(band: np.ndarray, kl: int) -> bool:
 class _Stepper:
     """Precomputed data and buffers for one run; :meth:`step` advances by ``h``.
 
-    Buffers: two ``(9, n)`` arrays used alternately; rows ``0..3`` hold
-    ``(d_{n+1}, d_n, ḋ_n, d̈_n)`` and rows ``4..8`` the vectors ``z`` that
-    multiply the constant block band (``x_M`` and copies of ``x_C``).
+    Buffers: two ``(4 + k, n)`` arrays used alternately; rows ``0..3`` hold
+    ``(d_{n+1}, d_n, ḋ_n, d̈_n)`` and the ``k`` rows after them the vectors
+    ``z`` that multiply the constant block band (``x_M``, then one copy of
+    ``x_C`` per block).
     """
 
     def __init__(self, problem: _Problem, on, scheme: Scheme, h, damping, load_vec, modal):
