@@ -163,20 +163,30 @@ def test_damped_run_under_gravity_settles_on_the_static_deflection():
 
 def test_root_loads_balance_the_weight_and_the_centrifugal_pull():
     # Oracle: statics of the whole beam. Under gravity the beam presses on its support
-    # with its weight, (0, 0, −mg), and the moment of the weight about O, (0, mgL/2, 0);
+    # with its weight m g and the moment of the weight about O, (L/2) x̂ × m g (both
+    # theories, every direction of g);
     # spinning at Ω about z it pulls outward with EA s'(0) = EA(sec kL − 1).
     L, rhoA, EI, EA = 2.0, 3.0, 800.0, 1e4
     beam = fl.Beam.from_table(
         [0.0, L], EA=EA, EI_y=EI, EI_z=EI, rhoA=rhoA, rhoI_y=0.0, rhoI_z=0.0, n_elements=8
     )
     model = fl.BeamModel(beam)
-    g = 9.81
-    resp = fl.simulate(model, fl.Fixed(gravity=[0, 0, -g]), 0.01, 1e-3, initial="static")
-    force, moment = resp.root_loads()
-    m = rhoA * L
-    # the consistent root rows reproduce the resultants to round-off
-    np.testing.assert_allclose(force[-1], [0, 0, -m * g], rtol=0, atol=1e-9 * m * g)
-    np.testing.assert_allclose(moment[-1], [0, m * g * L / 2, 0], rtol=0, atol=1e-9 * m * g * L)
+    m, g = rhoA * L, 9.81
+    timo = fl.BeamModel(
+        fl.Beam.uniform(L, fl.Material(E=70e9, rho=rhoA / 4e-4, G=27e9),
+                        fl.Section(A=4e-4, Iy=2e-7, Iz=4e-7), n_elements=8,
+                        theory="timoshenko")
+    )  # fmt: skip
+    for mdl in (model, timo):
+        for gvec in ([0, 0, -g], [0, -g, 0], [-g, 0, 0]):
+            resp = fl.simulate(mdl, fl.Fixed(gravity=gvec), 0.01, 1e-3, initial="static")
+            force, moment = resp.root_loads()
+            weight = m * np.array(gvec, dtype=float)
+            # the consistent root rows reproduce the resultants to round-off
+            np.testing.assert_allclose(force[-1], weight, rtol=0, atol=1e-9 * m * g)
+            np.testing.assert_allclose(
+                moment[-1], np.cross([L / 2, 0, 0], weight), rtol=0, atol=1e-9 * m * g * L
+            )
     Om = 5.0
     k = Om * math.sqrt(rhoA / EA)
     spin = fl.simulate(
