@@ -86,8 +86,15 @@ def plot(result: dict, path: Path) -> None:
         ax.set_title(f"Ωs = {Ws:g} rad/s")
         ax.set_ylabel("tip deflection v (m)")
         if result[Ws]["conventional"]["warning"]:
-            ax.text(0.02, 0.04, "conventional model diverges\n(off scale)", transform=ax.transAxes)
-        ax.legend(loc="upper right", fontsize=8)
+            ax.text(
+                0.03,
+                0.92,
+                "conventional model diverges (off scale)",
+                transform=ax.transAxes,
+                fontsize=8,
+                va="top",
+            )
+        ax.legend(loc="lower right", fontsize=8)
         ax = axes[1, k]
         ax.plot(st.t, 1e3 * st.tip("s"))
         ax.set_ylabel("tip stretch s (mm)")
