@@ -517,3 +517,17 @@ def test_step_equals_a_dense_textbook_generalized_alpha(scheme, in_plane):
     # the same step by two routes: round-off of O(10) operations per step
     np.testing.assert_allclose(resp.d[-1], d, rtol=0, atol=1e-11 * np.abs(d).max())
     np.testing.assert_allclose(resp.d_ddot[-1], a, rtol=0, atol=1e-10 * np.abs(a).max())
+
+
+def test_last_step_is_shortened_to_land_on_t_end():
+    # Oracle: the average-acceleration invariant holds for any step size, so a run whose
+    # last step is shortened (1.0 = 3 × 0.3 + 0.1) still conserves it to round-off.
+    model = paper_model(n=4)
+    rng = np.random.default_rng(5)
+    d0 = 1e-3 * rng.standard_normal(model.n_dof)
+    resp = fl.simulate(
+        model, fl.ConstantRotation([0.2, 0.5, 1.0], 2.0), 1.0, 0.3, initial=(d0, 0 * d0)
+    )
+    np.testing.assert_allclose(resp.t, [0.0, 0.3, 0.6, 0.9, 1.0], rtol=0, atol=1e-15)
+    E = resp.energies().total
+    assert np.abs(E - E[0]).max() < 1e-12 * abs(E[0])
