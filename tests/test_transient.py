@@ -531,3 +531,26 @@ def test_last_step_is_shortened_to_land_on_t_end():
     np.testing.assert_allclose(resp.t, [0.0, 0.3, 0.6, 0.9, 1.0], rtol=0, atol=1e-15)
     E = resp.energies().total
     assert np.abs(E - E[0]).max() < 1e-12 * abs(E[0])
+
+
+def test_any_object_with_state_and_a_bare_state_are_motions():
+    # Oracle: the same constant rotation given three ways gives the same history.
+    model = kane_model(n=4)
+    rot = fl.ConstantRotation([0, 0, 1], 2.0)
+
+    class Wrapper:  # not a flexlink.Motion: only state(t)
+        def state(self, t):
+            return rot.state(t)
+
+    a = fl.simulate(model, rot, 0.5, 1e-2)
+    b = fl.simulate(model, Wrapper(), 0.5, 1e-2)
+    c = fl.simulate(model, fl.SupportState(omega=[0, 0, 2.0]), 0.5, 1e-2)
+    # the wrapper cannot declare in_plane(), so it runs the full 3D model while `rot`
+    # runs the in-plane reduction: the two agree to round-off (1e-12 relative)
+    assert a.info["in_plane"] and not b.info["in_plane"]
+    np.testing.assert_allclose(b.d, a.d, rtol=0, atol=1e-12 * np.abs(a.d).max())
+    np.testing.assert_allclose(c.d, a.d, rtol=0, atol=1e-12 * np.abs(a.d).max())
+    with pytest.raises(ValueError, match="within the run"):
+        a.field("v", 1.0, t=0.6)
+    with pytest.raises(ValueError, match="SupportState"):
+        fl.simulate(model, lambda t: 3.0, 0.5, 1e-2)
