@@ -554,3 +554,38 @@ def test_any_object_with_state_and_a_bare_state_are_motions():
         a.field("v", 1.0, t=0.6)
     with pytest.raises(ValueError, match="SupportState"):
         fl.simulate(model, lambda t: 3.0, 0.5, 1e-2)
+
+
+@pytest.mark.parametrize("scheme", [fl.Newmark(), fl.GeneralizedAlpha(0.7)])
+@pytest.mark.parametrize("kind", ["rayleigh", "modal"])
+def test_damped_step_equals_a_dense_textbook_generalized_alpha(scheme, kind):
+    # Oracle: as above, with the damping matrix added to C* densely: a M + b K_e
+    # (Rayleigh) or U diag(2ζω) Uᵀ with U = MΦ (modal, built from the same modes).
+    model = kane_model(n=3)
+    motion = fl.SpinUp([0, 0, 1], omega_final=3.0, ramp_time=0.5, hub_radius=0.7)
+    if kind == "rayleigh":
+        damping = fl.RayleighDamping(mass=0.3, stiffness=2e-3)
+        Ke = fl.banded.to_dense(model.stiffness_stack[0])
+        Cd = 0.3 * model.system(fl.SupportState()).M.toarray() + 2e-3 * Ke
+    else:
+        damping = fl.ModalDamping([0.05, 0.05, 0.1])
+        U, D = damping.factors(model)
+        Cd = U @ np.diag(D) @ U.T
+    h, steps = 0.01, 40
+    resp = fl.simulate(model, motion, steps * h, h, scheme=scheme, damping=damping)
+    b, g, am, af = scheme.beta, scheme.gamma, scheme.alpha_m, scheme.alpha_f
+    n = model.n_dof
+    d, v = np.zeros(n), np.zeros(n)
+    S0 = model.system(motion.state(0.0))
+    a = np.linalg.solve(S0.M.toarray(), S0.F)
+    for k in range(1, steps + 1):
+        S = model.system(motion.state((k - af) * h))
+        M, C, K = S.M.toarray(), S.C.toarray() + Cd, S.K.toarray()
+        dt_ = d + h * v + (0.5 - b) * h * h * a
+        vt = v + (1 - g) * h * a
+        A = (1 - am) * M + (1 - af) * (g * h * C + b * h * h * K)
+        rhs = S.F - am * M @ a - C @ ((1 - af) * vt + af * v) - K @ ((1 - af) * dt_ + af * d)
+        a1 = np.linalg.solve(A, rhs)
+        d, v, a = dt_ + b * h * h * a1, vt + g * h * a1, a1
+    # the same step by two routes (Woodbury for the modal case): round-off
+    np.testing.assert_allclose(resp.d[-1], d, rtol=0, atol=1e-10 * np.abs(d).max())
