@@ -108,7 +108,8 @@ def plot(result: dict, path: Path) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes (CI)")
-    parser.add_argument("--out", type=Path, default=Path("examples/output"), help="PNG directory")
+    here = Path(__file__).resolve().parent
+    parser.add_argument("--out", type=Path, default=here / "output", help="PNG directory")
     args = parser.parse_args()
     size = dict(n_elements=8, dt=1e-2) if args.quick else dict(n_elements=16, dt=1e-3)
     result = compute(**size)

@@ -126,7 +126,8 @@ def _wrap(text: str, width: int) -> list[str]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes (CI)")
-    parser.add_argument("--out", type=Path, default=Path("examples/output"), help="PNG directory")
+    here = Path(__file__).resolve().parent
+    parser.add_argument("--out", type=Path, default=here / "output", help="PNG directory")
     args = parser.parse_args()
     size = dict(n_elements=20, dt=0.02) if args.quick else dict(n_elements=100, dt=0.005)
     print(f"planar rotating beam, δ = {DELTA}, {size['n_elements']} elements, dτ = {size['dt']}")
