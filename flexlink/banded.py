@@ -80,13 +80,18 @@ def solve(lu: np.ndarray, piv: np.ndarray, b: np.ndarray) -> np.ndarray:
     return x
 
 
+def half_bandwidth(band: np.ndarray) -> int:
+    """``KL`` of a band stored as ``(n, 3 KL + 1)`` (the model's, or a narrower sub-band)."""
+    return (band.shape[1] - 1) // 3
+
+
 def to_dense(band: np.ndarray) -> np.ndarray:
-    """A band ``(n, LDAB)`` to a dense ``(n, n)`` array (tests and small models only)."""
-    n = band.shape[0]
+    """A band ``(n, 3 kl + 1)`` to a dense ``(n, n)`` array (tests and small models only)."""
+    n, kl = band.shape[0], half_bandwidth(band)
     out = np.zeros((n, n))
-    for off in range(-KU, KL + 1):  # off = i - j
+    for off in range(-kl, kl + 1):  # off = i - j
         j = np.arange(max(0, -off), min(n, n - off))
-        out[j + off, j] = band[j, _DIAG + off]
+        out[j + off, j] = band[j, 2 * kl + off]
     return out
 
 
@@ -105,13 +110,13 @@ def to_sparse(band: np.ndarray) -> sp.csr_array:
 
 
 def symmetric_part_is_positive_definite(band: np.ndarray) -> bool:
-    """Cholesky test of a symmetric band (upper triangle read)."""
-    n = band.shape[0]
-    # LAPACK dpbtrf upper storage: A[i, j] (i <= j) at ab[KU + i - j, j].
-    ab = np.ascontiguousarray(band[:, _DIAG - KU : _DIAG + 1].T)
+    """Cholesky test of a symmetric band ``(n, 3 kl + 1)`` (upper triangle read)."""
+    n, kl = band.shape[0], half_bandwidth(band)
     if n == 0:
         return True
-    _, info = lapack.dpbtrf(np.asfortranarray(ab), lower=0)
+    # LAPACK dpbtrf upper storage: A[i, j] (i <= j) at ab[kl + i - j, j].
+    ab = np.asfortranarray(band[:, kl : 2 * kl + 1].T)
+    _, info = lapack.dpbtrf(ab, lower=0)
     return info == 0
 
 

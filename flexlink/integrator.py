@@ -76,6 +76,7 @@ class _Problem:
     def __init__(self, model: BeamModel, in_plane: bool = False) -> None:
         comps = components(model)
         self.n_full = model.n_dof
+        self.per_node = len(model.dofs.names)
         if not in_plane:
             self.free = None
             self.kl = bd.KL
@@ -84,7 +85,7 @@ class _Problem:
             self.q_rows = tuple(range(N_Q))
             self.axes = (0, 1, 2)
             return
-        per = len(model.dofs.names)
+        per = self.per_node
         nodes = model.n_dof // per
         free = (per * np.arange(nodes)[:, None] + np.array(_IN_PLANE_LOCAL)[None, :]).ravel()
         self.free = free
@@ -102,8 +103,8 @@ class _Problem:
         """Sub-problem vectors ``(..., n)`` to full free-DOF vectors."""
         if self.free is None:
             return x
-        per = len(_IN_PLANE_LOCAL)
-        out = np.zeros(x.shape[:-1] + (self.n_full // 5, 5))
+        per, full = len(_IN_PLANE_LOCAL), self.per_node
+        out = np.zeros(x.shape[:-1] + (self.n_full // full, full))
         out[..., :per] = x.reshape(x.shape[:-1] + (-1, per))
         return out.reshape(x.shape[:-1] + (self.n_full,))
 
@@ -138,23 +139,7 @@ def _dgbmv(kl: int, band_t: np.ndarray, x: np.ndarray, y: np.ndarray) -> None:
     else:  # the BLAS wrapper insists on n >= kl + ku + 1
         full = np.zeros((m, 3 * kl + 1))
         full[:, kl:] = band_t.T
-        y[:] = _dense(full, kl) @ x
-
-
-def _dense(band: np.ndarray, kl: int) -> np.ndarray:
-    n = band.shape[0]
-    out = np.zeros((n, n))
-    for off in range(-kl, kl + 1):
-        j = np.arange(max(0, -off), min(n, n - off))
-        out[j + off, j] = band[j, 2 * kl + off]
-    return out
-
-
-def _positive_definite(band: np.ndarray, kl: int) -> bool:
-    """Cholesky test of a symmetric band ``(n, 3kl+1)`` (upper triangle read)."""
-    ab = np.asfortranarray(band[:, kl : 2 * kl + 1].T)
-    _, info = lapack.dpbtrf(ab, lower=0)
-    return info == 0
+        y[:] = bd.to_dense(full) @ x
 
 
 class _Stepper:
@@ -337,7 +322,7 @@ class _Stepper:
     def frozen_stiffness_is_positive(self, q: list[float]) -> bool:
         """Whether the symmetric ``K`` (α left out) at ``q`` is positive definite."""
         np.dot(np.array(q[: self.nK]), self.Kfree, out=self.Kbuf.reshape(-1))
-        return _positive_definite(self.Kbuf, self.kl)
+        return bd.symmetric_part_is_positive_definite(self.Kbuf)
 
 
 def _initial_acceleration(model: BeamModel, state: SupportState, d, v, damping, load, modal):
