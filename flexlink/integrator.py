@@ -46,7 +46,7 @@ from .model import (
     motion_scalars,
     stiffness_map,
 )
-from .motion import Motion, as_motion
+from .motion import Motion, as_motion, state_from_kinematics
 from .response import Response, SimulationError
 from .schemes import Newmark, Scheme
 from .state import SupportState
@@ -341,11 +341,6 @@ def _initial_acceleration(model: BeamModel, state: SupportState, d, v, damping, 
     return bd.solve(lu, piv, rhs)
 
 
-def _state_from(kin) -> SupportState:
-    v, w, a, al, g = kin
-    return SupportState(velocity=v, omega=w, acceleration=a, alpha=al, gravity=g)
-
-
 class _Progress:
     """A one-line progress bar on stderr, shown only for a terminal and long runs."""
 
@@ -481,7 +476,7 @@ def simulate(
 
     n_steps = max(1, math.ceil(t_end / h - 1e-9))
     kin0 = mot.kinematics(0.0)
-    state0 = _state_from(kin0)
+    state0 = state_from_kinematics(kin0)
     F0load = load_vec if load_fn is None else load_at(0.0)
     if isinstance(initial, str):
         mode = _checks.choice("initial", initial, ("rest", "static"))
@@ -726,13 +721,8 @@ def _stability_message(model, stepper: _Stepper, q, kin, t: float) -> str:
         return ""  # K > 0 with a gyroscopic C: stable (Thomson–Tait)
     from .modal import modes
 
-    state = _state_from(kin)
-    state = SupportState(
-        velocity=state.velocity,
-        omega=state.omega,
-        acceleration=state.acceleration,
-        gravity=state.gravity,
-    )
+    v, w, a, _, g = kin
+    state = state_from_kinematics((v, w, a, (0.0, 0.0, 0.0), g))  # frozen: α left out
     try:
         m = modes(model, state, n=min(6, model.n_dof))
     except Exception:  # pragma: no cover - the check must never stop a run

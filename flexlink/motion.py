@@ -37,6 +37,12 @@ def _cross(a: Vec, b: Vec) -> Vec:
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
+def state_from_kinematics(kin: Kinematics) -> SupportState:
+    """The :class:`SupportState` of a kinematics tuple ``(V_O, ω, Ā_O, α, g)``."""
+    v, w, a, al, g = kin
+    return SupportState(velocity=v, omega=w, acceleration=a, alpha=al, gravity=g)
+
+
 def _orientation(name: str, value) -> np.ndarray:
     R = np.eye(3) if value is None else np.asarray(value, dtype=float)
     if R.shape != (3, 3) or not np.all(np.isfinite(R)):
@@ -68,8 +74,7 @@ class Motion(ABC):
 
     def state(self, t: float) -> SupportState:
         """The :class:`SupportState` at time ``t`` (s)."""
-        v, w, a, al, g = self.kinematics(_checks.finite("t", t))
-        return SupportState(velocity=v, omega=w, acceleration=a, alpha=al, gravity=g)
+        return state_from_kinematics(self.kinematics(_checks.finite("t", t)))
 
     def params(self) -> dict:
         """Name and parameters of the motion (stored beside saved results)."""
