@@ -58,11 +58,10 @@ def compute(
         motion = fl.SpinUp(axis=[0, 0, 1], omega_final=Ws, ramp_time=RAMP)
         out[Ws] = {}
         for name, model in models.items():
-            with warnings.catch_warnings(record=True) as caught:
-                warnings.simplefilter("always", fl.InstabilityWarning)
+            with warnings.catch_warnings():  # the response keeps the warning's text
+                warnings.simplefilter("ignore", fl.InstabilityWarning)
                 resp = fl.simulate(model, motion, t_end=t_end, dt=dt)
-            msgs = [str(w.message) for w in caught if issubclass(w.category, fl.InstabilityWarning)]
-            out[Ws][name] = {"response": resp, "warning": msgs[0] if msgs else None}
+            out[Ws][name] = {"response": resp, "warning": next(iter(resp.warnings), None)}
     return out
 
 

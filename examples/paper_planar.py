@@ -60,11 +60,10 @@ def compute(alpha: float, n_elements: int = 100, dt: float = 0.01, t_end: float 
     out = {}
     for theory in ("euler-bernoulli", "timoshenko"):
         model = planar_model(alpha, theory, n_elements)
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", fl.InstabilityWarning)
+        with warnings.catch_warnings():  # the response keeps the warning's text
+            warnings.simplefilter("ignore", fl.InstabilityWarning)
             resp = fl.simulate(model, motion, t_end=t_end, dt=dt)
-        msgs = [str(w.message) for w in caught if issubclass(w.category, fl.InstabilityWarning)]
-        out[theory] = {"response": resp, "warning": msgs[0] if msgs else None}
+        out[theory] = {"response": resp, "warning": next(iter(resp.warnings), None)}
     return out
 
 

@@ -45,11 +45,10 @@ def compute(case: str, n_elements: int = 20, dt: float = 1e-3, t_end: float = 20
     motion = fl.SpinUp(axis=AXIS, omega_final=CASES[case]["omega"], ramp_time=RAMP)
     out = {}
     for theory in ("euler-bernoulli", "timoshenko"):
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", fl.InstabilityWarning)
+        with warnings.catch_warnings():  # the response keeps the warning's text
+            warnings.simplefilter("ignore", fl.InstabilityWarning)
             resp = fl.simulate(model(case, theory, n_elements), motion, t_end=t_end, dt=dt)
-        msgs = [str(w.message) for w in caught if issubclass(w.category, fl.InstabilityWarning)]
-        out[theory] = {"response": resp, "warning": msgs[0] if msgs else None}
+        out[theory] = {"response": resp, "warning": next(iter(resp.warnings), None)}
     return out
 
 
