@@ -487,19 +487,13 @@ def test_progress_bar_on_request(capsys):
     assert capsys.readouterr().err == ""
 
 
-@pytest.mark.parametrize(
-    "scheme", [fl.Newmark(), fl.Newmark(0.3025, 0.6), fl.HHT(-0.2), fl.GeneralizedAlpha(0.5)]
-)
-@pytest.mark.parametrize("in_plane", [False, True])
-def test_step_equals_a_dense_textbook_generalized_alpha(scheme, in_plane):
-    # Oracle: the generalised-α step written the textbook way in the acceleration form,
-    # (1−α_m)M a₁ + α_m M a₀ + C*((1−α_f)v₁ + α_f v₀) + K*((1−α_f)d₁ + α_f d₀) = F*,
-    # with dense M, C*, K*, F* = model.system(state(t_{n+1−α_f})). Tiny models (2 elements)
-    # also cover the small-band fallbacks of the BLAS wrapper.
-    model = kane_model(n=2)
-    motion = fl.SpinUp([0, 0, 1], omega_final=3.0, ramp_time=0.5, hub_radius=0.7)
-    h, steps = 0.01, 40
-    resp = fl.simulate(model, motion, steps * h, h, scheme=scheme, in_plane=in_plane)
+def _textbook_generalized_alpha(model, motion, scheme, h, steps, damping=0.0):
+    """The oracle of the two tests below: ``(d, d̈)`` after ``steps`` dense textbook steps.
+
+    Acceleration form, (1−α_m)M a₁ + α_m M a₀ + C*((1−α_f)v₁ + α_f v₀)
+    + K*((1−α_f)d₁ + α_f d₀) = F*, with dense M, C*, K*, F* = model.system(state(t*)),
+    t* = t_{n+1−α_f}, and the dense ``damping`` matrix added to C*; from rest.
+    """
     b, g, am, af = scheme.beta, scheme.gamma, scheme.alpha_m, scheme.alpha_f
     n = model.n_dof
     d, v = np.zeros(n), np.zeros(n)
@@ -507,13 +501,28 @@ def test_step_equals_a_dense_textbook_generalized_alpha(scheme, in_plane):
     a = np.linalg.solve(S0.M.toarray(), S0.F)
     for k in range(1, steps + 1):
         S = model.system(motion.state((k - af) * h))
-        M, C, K = S.M.toarray(), S.C.toarray(), S.K.toarray()
+        M, C, K = S.M.toarray(), S.C.toarray() + damping, S.K.toarray()
         dt_ = d + h * v + (0.5 - b) * h * h * a
         vt = v + (1 - g) * h * a
         A = (1 - am) * M + (1 - af) * (g * h * C + b * h * h * K)
         rhs = S.F - am * M @ a - C @ ((1 - af) * vt + af * v) - K @ ((1 - af) * dt_ + af * d)
         a1 = np.linalg.solve(A, rhs)
         d, v, a = dt_ + b * h * h * a1, vt + g * h * a1, a1
+    return d, a
+
+
+@pytest.mark.parametrize(
+    "scheme", [fl.Newmark(), fl.Newmark(0.3025, 0.6), fl.HHT(-0.2), fl.GeneralizedAlpha(0.5)]
+)
+@pytest.mark.parametrize("in_plane", [False, True])
+def test_step_equals_a_dense_textbook_generalized_alpha(scheme, in_plane):
+    # Oracle: the generalised-α step written the textbook way (_textbook_generalized_alpha).
+    # Tiny models (2 elements) also cover the small-band fallbacks of the BLAS wrapper.
+    model = kane_model(n=2)
+    motion = fl.SpinUp([0, 0, 1], omega_final=3.0, ramp_time=0.5, hub_radius=0.7)
+    h, steps = 0.01, 40
+    resp = fl.simulate(model, motion, steps * h, h, scheme=scheme, in_plane=in_plane)
+    d, a = _textbook_generalized_alpha(model, motion, scheme, h, steps)
     # the same step by two routes: round-off of O(10) operations per step
     np.testing.assert_allclose(resp.d[-1], d, rtol=0, atol=1e-11 * np.abs(d).max())
     np.testing.assert_allclose(resp.d_ddot[-1], a, rtol=0, atol=1e-10 * np.abs(a).max())
@@ -559,8 +568,8 @@ def test_any_object_with_state_and_a_bare_state_are_motions():
 @pytest.mark.parametrize("scheme", [fl.Newmark(), fl.GeneralizedAlpha(0.7)])
 @pytest.mark.parametrize("kind", ["rayleigh", "modal"])
 def test_damped_step_equals_a_dense_textbook_generalized_alpha(scheme, kind):
-    # Oracle: as above, with the damping matrix added to C* densely: a M + b K_e
-    # (Rayleigh) or U diag(2ζω) Uᵀ with U = MΦ (modal, built from the same modes).
+    # Oracle: the textbook step (_textbook_generalized_alpha) with the damping added to
+    # C*: a M + b K_e (Rayleigh) or U diag(2ζω) Uᵀ with U = MΦ (modal, same modes).
     model = kane_model(n=3)
     motion = fl.SpinUp([0, 0, 1], omega_final=3.0, ramp_time=0.5, hub_radius=0.7)
     if kind == "rayleigh":
@@ -573,19 +582,6 @@ def test_damped_step_equals_a_dense_textbook_generalized_alpha(scheme, kind):
         Cd = U @ np.diag(D) @ U.T
     h, steps = 0.01, 40
     resp = fl.simulate(model, motion, steps * h, h, scheme=scheme, damping=damping)
-    b, g, am, af = scheme.beta, scheme.gamma, scheme.alpha_m, scheme.alpha_f
-    n = model.n_dof
-    d, v = np.zeros(n), np.zeros(n)
-    S0 = model.system(motion.state(0.0))
-    a = np.linalg.solve(S0.M.toarray(), S0.F)
-    for k in range(1, steps + 1):
-        S = model.system(motion.state((k - af) * h))
-        M, C, K = S.M.toarray(), S.C.toarray() + Cd, S.K.toarray()
-        dt_ = d + h * v + (0.5 - b) * h * h * a
-        vt = v + (1 - g) * h * a
-        A = (1 - am) * M + (1 - af) * (g * h * C + b * h * h * K)
-        rhs = S.F - am * M @ a - C @ ((1 - af) * vt + af * v) - K @ ((1 - af) * dt_ + af * d)
-        a1 = np.linalg.solve(A, rhs)
-        d, v, a = dt_ + b * h * h * a1, vt + g * h * a1, a1
+    d, _ = _textbook_generalized_alpha(model, motion, scheme, h, steps, damping=Cd)
     # the same step by two routes (Woodbury for the modal case): round-off
     np.testing.assert_allclose(resp.d[-1], d, rtol=0, atol=1e-10 * np.abs(d).max())
