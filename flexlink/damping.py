@@ -109,8 +109,6 @@ class ModalDamping:
                 "modal damping needs a stable reference state (positive (K, M) eigenvalues); "
                 "pass ModalDamping(ratios, state=...) with a state below the divergence speed"
             )
-        Phi = Phi / np.sqrt(
-            np.einsum("ik,ik->k", Phi, np.column_stack([bd.matvec(M, Phi[:, k]) for k in range(m)]))
-        )
-        U = np.column_stack([bd.matvec(M, Phi[:, k]) for k in range(m)])
-        return U, 2.0 * np.asarray(self.ratios) * np.sqrt(w2)
+        M_Phi = bd.BandMatrix(M) @ Phi
+        norm = np.sqrt(np.einsum("ik,ik->k", Phi, M_Phi))  # mass-normalise: U = M Φ / ‖Φ‖_M
+        return M_Phi / norm, 2.0 * np.asarray(self.ratios) * np.sqrt(w2)
