@@ -24,7 +24,7 @@ from . import _checks
 from . import banded as bd
 from .assembly import integrate, quadrature, shear_parameters
 from .beam import Beam
-from .dofs import DofMap
+from .dofs import DOFS_PER_NODE, DofMap
 from .state import SupportState
 
 #: Order of the stiffness components in :attr:`BeamModel.stiffness_stack`.
@@ -221,13 +221,14 @@ class BeamModel:
             source = el.f0 if kind == "f0" else el.f1
             self.load_stack[k] = self._assembler.vector(source[field])
         # Clamped-root rows against node 1 (element 0), for the root reactions.
-        root_mass = (M_t + el.M_rot)[0, :5, 5:]
+        r, f = slice(0, DOFS_PER_NODE), slice(DOFS_PER_NODE, None)  # root and node-1 DOFs
+        root_mass = (M_t + el.M_rot)[0, r, f]
         self.root_blocks = np.stack(
-            [root_mass] + [components[name][0, :5, 5:] for name in STIFFNESS_COMPONENTS]
+            [root_mass] + [components[name][0, r, f] for name in STIFFNESS_COMPONENTS]
         )
         self.root_loads = np.stack(
             [
-                (el.f0 if name.startswith("f0") else el.f1)[name.split("_")[1]][0, :5]
+                (el.f0 if name.startswith("f0") else el.f1)[name.split("_")[1]][0, r]
                 for name in LOAD_COMPONENTS
             ]
         )

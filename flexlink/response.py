@@ -154,7 +154,7 @@ class Response:
 
     # -------------------------------------------------------------- energies
     def _scalars(self) -> np.ndarray:
-        return np.array([motion_scalars(tuple(map(tuple, k))) for k in self.kinematics])
+        return np.array([motion_scalars(k) for k in self.kinematics])
 
     def energies(self) -> Energies:
         """Kinetic, strain and motion energies at the output times (see :class:`Energies`)."""
@@ -201,7 +201,7 @@ class Response:
         Cc = q @ gyro_map().T
         Fc = q @ load_map().T  # (m, 6)
         blocks, loads = m.root_blocks, m.root_loads
-        node1 = slice(0, 5)
+        node1 = [m.dofs.index(name, 1) for name in m.dofs.names]
         d, v, a = self.d[:, node1], self.d_dot[:, node1], self.d_ddot[:, node1]
         Kd = np.einsum("tc,cij,tj->ti", Kc, blocks, d)
         Cv = np.einsum("tc,cij,tj->ti", Cc, blocks, v)
@@ -211,9 +211,10 @@ class Response:
             Cv = Cv + damp["mass"] * np.einsum("ij,tj->ti", blocks[0], v)
             Cv = Cv + damp["stiffness"] * np.einsum("ij,tj->ti", blocks[1], v)
         R = Ma + Cv + Kd - Fc @ loads  # generalised force of the support on the beam
-        force = -R[:, [0, 1, 3]]
+        s, v_, rot_v, w, rot_w = (m.dofs.local(name) for name in m.dofs.names)
+        force = -R[:, [s, v_, w]]
         # θ_v (ψ_v) is a rotation about z; θ_w (ψ_w) = w' is minus a rotation about y.
-        moment = np.column_stack([np.zeros(len(R)), R[:, 4], -R[:, 2]])
+        moment = np.column_stack([np.zeros(len(R)), R[:, rot_w], -R[:, rot_v]])
         return force, moment
 
     # ---------------------------------------------------------------- saving
@@ -221,9 +222,7 @@ class Response:
         """Write the response, the beam and the run parameters to a ``.npz`` file."""
         path = Path(path)
         if path.suffix != ".npz":
-            path = (
-                path.with_suffix(path.suffix + ".npz") if path.suffix else path.with_suffix(".npz")
-            )
+            path = path.with_suffix(path.suffix + ".npz")
         beam = self.model.beam
         arrays = {
             "t": self.t,
