@@ -33,6 +33,11 @@ Kinematics = tuple[Vec, Vec, Vec, Vec, Vec]
 _ZERO: Vec = (0.0, 0.0, 0.0)
 
 
+def _vec(x) -> Vec:
+    """A 3-vector as a tuple of Python floats (what :meth:`Motion.kinematics` returns)."""
+    return (float(x[0]), float(x[1]), float(x[2]))
+
+
 def _cross(a: Vec, b: Vec) -> Vec:
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
@@ -57,7 +62,7 @@ def _unit(name: str, value) -> Vec:
     norm = float(np.linalg.norm(v))
     if not norm > 0.0:
         raise ValueError(f"{name} must be a non-zero 3-vector, got {v.tolist()}")
-    return tuple(float(c) for c in v / norm)
+    return _vec(v / norm)
 
 
 class Motion(ABC):
@@ -106,7 +111,7 @@ class Fixed(Motion):
     def __init__(self, gravity=_ZERO, orientation=None) -> None:
         self.gravity_world = _checks.vector3("gravity", gravity)
         self.orientation = _orientation("orientation", orientation)
-        self._g = tuple(float(c) for c in self.orientation.T @ self.gravity_world)
+        self._g = _vec(self.orientation.T @ self.gravity_world)
 
     def kinematics(self, t: float) -> Kinematics:
         return (_ZERO, _ZERO, _ZERO, _ZERO, self._g)
@@ -158,9 +163,9 @@ class AxisRotation(Motion):
         self._r: Vec = tuple(self.hub_radius * c for c in self.hub_axis)
         g0 = self.orientation.T @ self.gravity_world  # gravity in b at t = 0
         e = np.array(self.axis)
-        self._g_par = tuple(float(c) for c in e * (e @ g0))
-        self._g_perp = tuple(float(c) for c in g0 - e * (e @ g0))
-        self._e_x_g = tuple(float(c) for c in np.cross(e, g0))
+        self._g_par = _vec(e * (e @ g0))
+        self._g_perp = _vec(g0 - e * (e @ g0))
+        self._e_x_g = _vec(np.cross(e, g0))
         self._has_gravity = bool(np.any(self.gravity_world != 0.0))
 
     @abstractmethod
@@ -473,7 +478,7 @@ class Tabulated(Motion):
         else:
             v = a = np.zeros(3)
         g = R.T @ self.gravity_world if R is not None else np.zeros(3)
-        return tuple(tuple(float(c) for c in x) for x in (v, w, a, al, g))
+        return (_vec(v), _vec(w), _vec(a), _vec(al), _vec(g))
 
     def in_plane(self) -> bool:
         w = self.omega_samples
@@ -507,10 +512,8 @@ class FunctionMotion(Motion):
                 f"the motion callable must return a flexlink.SupportState, got "
                 f"{type(s).__name__} at t = {t:g} s"
             )
-        return tuple(
-            tuple(float(c) for c in x)
-            for x in (s.velocity, s.omega, s.acceleration, s.alpha, s.gravity)
-        )
+        vectors = (s.velocity, s.omega, s.acceleration, s.alpha, s.gravity)
+        return tuple(_vec(x) for x in vectors)
 
     def params(self) -> dict:
         return {"type": "FunctionMotion", "function": getattr(self.function, "__name__", "?")}
