@@ -250,9 +250,9 @@ class _Stepper:
         self.piv = None
         self.q_prev = None
         self.modal = None
-        if modal is not None:
+        if modal is not None:  # never with the in-plane reduction (simulate refuses it)
             Um, D = modal
-            self.modal = (P.restrict(Um.T).T.copy(), D, cC * D)
+            self.modal = (Um, D, cC * D)
 
     def set_state(self, d, v, a) -> None:
         Z = self.buf[self._which]
@@ -602,7 +602,7 @@ def simulate(
                     t_stable = t_star
             if k % output_every == 0 or k == n_steps:
                 times[j] = t_new
-                traj[j] = stepper._current[stepper._which]
+                traj[j] = stepper.current
                 kn = kin if af == 0.0 else kinematics(t_new)
                 kins += kn[0] + kn[1] + kn[2] + kn[3] + kn[4]
                 j += 1
