@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import textwrap
 import warnings
 from pathlib import Path
 
@@ -110,16 +111,10 @@ def plot(thin: dict, thick: dict, path: Path) -> None:
     ax = axes[1, 2]
     ax.axis("off")
     msg = thick["euler-bernoulli"]["warning"] or "no instability reported"
-    ax.text(0, 0.5, "thick beam:\n" + "\n".join(_wrap(msg, 48)), fontsize=8, va="center")
+    ax.text(0, 0.5, "thick beam:\n" + "\n".join(textwrap.wrap(msg, 48)), fontsize=8, va="center")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
-
-
-def _wrap(text: str, width: int) -> list[str]:
-    import textwrap
-
-    return textwrap.wrap(text, width)
 
 
 def main() -> None:
