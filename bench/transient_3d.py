@@ -19,7 +19,7 @@ import numpy as np
 from scipy.linalg import solve_banded
 
 import flexlink as fl
-from flexlink import banded as bd
+from flexlink.fe import banded as bd
 
 
 class Wobble(fl.Motion):

@@ -1,11 +1,24 @@
-"""flexlink: flexible links for rigid multibody engines."""
+"""flexlink: flexible links for rigid multibody engines.
 
+The public namespace is flat (``fl.simulate``, ``fl.modes``, ...); inside,
+the package is organised by layer, imports pointing down only:
+
+1. base value objects: :mod:`.beam`, :mod:`.state`, :mod:`._checks`;
+2. :mod:`.fe`: elements, assembly, DOF map, bands, the model;
+3. :mod:`.motion`: prescribed motions of the root frame;
+4. :mod:`.analysis`: static, modes, stresses, reactions, energies;
+5. :mod:`.transient`: schemes, damping, integrator, response;
+6. :mod:`.io` and the adapters :mod:`.engine` (Pinocchio), :mod:`.viewer`
+   (meshcat), :mod:`.rotor`, the only places that import ``pinocchio`` or
+   ``meshcat``, lazily.
+"""
+
+from .analysis.modal import Modes, modes
+from .analysis.stress import Stresses, stresses
 from .beam import Beam, Material, Section, SpanProperties
-from .damping import ModalDamping, RayleighDamping
-from .elements import EulerBernoulli, Theory, Timoshenko
-from .integrator import InstabilityWarning, simulate
-from .modal import Modes, modes
-from .model import BeamModel, System
+from .fe import banded as banded  # noqa: F401 (fl.banded, public)
+from .fe.elements import EulerBernoulli, Theory, Timoshenko
+from .fe.model import BeamModel, System
 from .motion import (
     AxisRotation,
     ConstantRotation,
@@ -16,10 +29,11 @@ from .motion import (
     SpinUpDown,
     Tabulated,
 )
-from .response import Energies, Response, SimulationError
-from .schemes import HHT, GeneralizedAlpha, Newmark, Scheme
 from .state import SupportState
-from .stress import Stresses, stresses
+from .transient.damping import ModalDamping, RayleighDamping
+from .transient.integrator import InstabilityWarning, simulate
+from .transient.response import Energies, Response, SimulationError
+from .transient.schemes import HHT, GeneralizedAlpha, Newmark, Scheme
 
 __all__ = [
     "AxisRotation",

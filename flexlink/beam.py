@@ -21,7 +21,24 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _checks
-from .elements import Theory, theory_from_name
+
+#: The beam theories by canonical name, and whether each needs shear stiffnesses.
+THEORIES = {"euler-bernoulli": False, "timoshenko": True}
+_THEORY_ALIASES = {"eb": "euler-bernoulli", "euler": "euler-bernoulli", "timo": "timoshenko"}
+
+
+def theory_name(value) -> str:
+    """Canonical theory name of ``value``: a name (any case, ``_`` or space for ``-``,
+    aliases ``"eb"``, ``"timo"``) or a theory object with a ``name`` (``fl.Timoshenko()``)."""
+    raw = getattr(value, "name", value)
+    key = raw.strip().lower().replace("_", "-").replace(" ", "-") if isinstance(raw, str) else None
+    key = _THEORY_ALIASES.get(key, key)
+    if key not in THEORIES:
+        raise ValueError(
+            f"theory must be one of {', '.join(map(repr, THEORIES))} or a flexlink Theory; "
+            f"got {value!r}"
+        )
+    return key
 
 
 @dataclass(frozen=True)
@@ -304,27 +321,22 @@ class Beam:
         Section properties along the span.
     nodes : ndarray, shape (n_elements + 1,)
         Node positions, m, from 0 to ``length``.
-    theory : Theory
-        The beam theory (``EulerBernoulli`` or ``Timoshenko``).
+    theory : str
+        The beam theory's canonical name, ``"euler-bernoulli"`` or ``"timoshenko"``
+        (given as a name or a theory object); the FE layer supplies its shape functions.
     tip_mass : float
         Point mass at the tip, kg.
     """
 
     properties: SpanProperties
     nodes: np.ndarray
-    theory: Theory
+    theory: str
     tip_mass: float = 0.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.properties, SpanProperties):
             raise ValueError("properties must be a SpanProperties table")
-        theory = self.theory
-        if isinstance(theory, str):
-            theory = theory_from_name(theory)
-        elif not isinstance(theory, Theory):
-            raise ValueError(
-                f"theory must be 'euler-bernoulli', 'timoshenko' or a Theory, got {theory!r}"
-            )
+        theory = theory_name(self.theory)
         object.__setattr__(self, "theory", theory)
         object.__setattr__(
             self, "tip_mass", _checks.positive("tip_mass", self.tip_mass, allow_zero=True)
@@ -332,7 +344,7 @@ class Beam:
         nodes = _node_positions(self.properties.length, None, self.nodes)
         nodes.setflags(write=False)
         object.__setattr__(self, "nodes", nodes)
-        if theory.needs_shear and (self.properties.GA_y is None or self.properties.GA_z is None):
+        if THEORIES[theory] and (self.properties.GA_y is None or self.properties.GA_z is None):
             raise ValueError(
                 "theory='timoshenko' needs shear stiffnesses GA_y and GA_z: give "
                 "Material.G (or nu) for Beam.uniform, or GA_y/GA_z in the table"
@@ -361,7 +373,7 @@ class Beam:
         section: Section,
         *,
         n_elements: int = 20,
-        theory: str | Theory = "euler-bernoulli",
+        theory: str = "euler-bernoulli",
         tip_mass: float = 0.0,
     ) -> Beam:
         """A prismatic beam of one material.
@@ -374,7 +386,7 @@ class Beam:
         section : Section
         n_elements : int
             Number of equal elements (>= 1).
-        theory : {"euler-bernoulli", "timoshenko"} or Theory
+        theory : {"euler-bernoulli", "timoshenko"} or a Theory object
         tip_mass : float
             Point mass at the tip, kg (>= 0).
         """
@@ -415,7 +427,7 @@ class Beam:
         E=None,
         n_elements: int = 20,
         nodes=None,
-        theory: str | Theory = "euler-bernoulli",
+        theory: str = "euler-bernoulli",
         tip_mass: float = 0.0,
     ) -> Beam:
         """A beam from a table of spanwise properties (linear between stations).
@@ -437,7 +449,7 @@ class Beam:
             Number of equal elements, unless ``nodes`` is given.
         nodes : array, optional
             Explicit node positions, m, from 0 to the length.
-        theory : {"euler-bernoulli", "timoshenko"} or Theory
+        theory : {"euler-bernoulli", "timoshenko"} or a Theory object
         tip_mass : float
             Point mass at the tip, kg.
         """

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import flexlink as fl
-from flexlink.assembly import integrate
-from flexlink.dofs import ELEMENT_AXIAL, ELEMENT_PLANE
+from flexlink.fe.assembly import integrate
+from flexlink.fe.dofs import ELEMENT_AXIAL, ELEMENT_PLANE
 
 # Quadrature of polynomials with 5 Gauss points is exact; what is left is round-off
 # of sums of O(1) terms, so 1e-12 relative covers every comparison here.
@@ -132,7 +132,7 @@ def test_timoshenko_stiffness_equals_closed_form():
 def test_gyroscopic_components_are_skew():
     model = fl.BeamModel(_beam("timoshenko", tip_mass=1.0))
     for i, name in enumerate(("G_x", "G_y", "G_z"), start=1):
-        from flexlink import banded
+        from flexlink.fe import banded
 
         G = banded.to_dense(model.stiffness_stack[i])
         assert np.abs(G).max() > 0, name
@@ -141,7 +141,7 @@ def test_gyroscopic_components_are_skew():
 
 def test_timoshenko_at_zero_shear_flexibility_is_hermite():
     # φ = 0 turns the interdependent interpolation into the Hermite cubic with N_ψ = N_v'.
-    from flexlink.elements import interdependent_bending
+    from flexlink.fe.elements import interdependent_bending
 
     xi = np.linspace(0, 1, 7)
     N, dN, d2N, Npsi, dNpsi = interdependent_bending(xi, 0.7, 0.0)

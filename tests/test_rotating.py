@@ -5,7 +5,7 @@ import pytest
 from oracles import planar_eq63, rotating_flap
 
 import flexlink as fl
-from flexlink import banded
+from flexlink.fe import banded
 
 # A uniform beam in dimensionless form: T = √(ρAL⁴/EI_y) = 1 s for the flap plane.
 L = 1.0

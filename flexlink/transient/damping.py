@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _checks
-from . import banded as bd
+from .. import _checks
+from ..fe import banded as bd
 
 
 @dataclass(frozen=True)
@@ -90,7 +90,7 @@ class ModalDamping:
         from scipy.linalg import eigh
         from scipy.sparse.linalg import eigsh
 
-        from .state import SupportState
+        from ..state import SupportState
 
         state = SupportState() if self.state is None else self.state
         m = len(self.ratios)

@@ -20,12 +20,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _checks
+from .. import _checks
+from ..beam import Beam
+from ..state import SupportState
 from . import banded as bd
 from .assembly import integrate, quadrature, shear_parameters
-from .beam import Beam
 from .dofs import DOFS_PER_NODE, DofMap
-from .state import SupportState
+from .elements import theory_from_name
 
 #: Order of the stiffness components in :attr:`BeamModel.stiffness_stack`.
 STIFFNESS_COMPONENTS = (
@@ -189,7 +190,8 @@ class BeamModel:
             raise ValueError(f"beam must be a flexlink.Beam, got {beam!r}")
         self.beam = beam
         self.motion_induced_stiffness = bool(motion_induced_stiffness)
-        self.dofs = DofMap(beam.theory.dof_names, beam.nodes.size)
+        self.theory = theory_from_name(beam.theory)
+        self.dofs = DofMap(self.theory.dof_names, beam.nodes.size)
         self.n_dof = self.dofs.n_free
         self._assembler = bd.Assembler(self.dofs.element_free_indices(), self.n_dof)
         el = integrate(beam)
@@ -239,7 +241,7 @@ class BeamModel:
     def __repr__(self) -> str:
         b = self.beam
         return (
-            f"BeamModel({b.theory.name}, L={b.length:g} m, {b.n_elements} elements, "
+            f"BeamModel({b.theory}, L={b.length:g} m, {b.n_elements} elements, "
             f"{self.n_dof} DOFs, motion_induced_stiffness={self.motion_induced_stiffness})"
         )
 
@@ -361,7 +363,7 @@ class BeamModel:
         k = np.clip(np.searchsorted(nodes, xs, side="right") - 1, 0, nodes.size - 2)
         h = nodes[k + 1] - nodes[k]
         xi = (xs - nodes[k]) / h
-        sh = self.beam.theory.shapes(xi, h, self._phi[0][k], self._phi[1][k])
+        sh = self.theory.shapes(xi, h, self._phi[0][k], self._phi[1][k])
         try:
             N = sh.field(name)
         except (AttributeError, ValueError):

@@ -34,10 +34,9 @@ from collections.abc import Callable
 import numpy as np
 from scipy.linalg import blas, lapack
 
-from . import _checks
-from . import banded as bd
-from .damping import ModalDamping, RayleighDamping
-from .model import (
+from .. import _checks
+from ..fe import banded as bd
+from ..fe.model import (
     N_Q,
     BeamModel,
     components,
@@ -46,10 +45,11 @@ from .model import (
     motion_scalars,
     stiffness_map,
 )
-from .motion import Motion, as_motion, state_from_kinematics
+from ..motion.motions import Motion, as_motion, state_from_kinematics
+from ..state import SupportState
+from .damping import ModalDamping, RayleighDamping
 from .response import Response, SimulationError
 from .schemes import Newmark, Scheme
-from .state import SupportState
 
 KL = bd.KL
 
@@ -698,7 +698,7 @@ def _onset(model, stepper, kinematics, t_ok: float, t_bad: float, msg: str) -> s
 
 def _check_floors(model: BeamModel) -> tuple[float, float]:
     """Scales below which speed and acceleration changes need no stability re-check."""
-    from .modal import modes
+    from ..analysis.modal import modes
 
     try:
         w1 = float(modes(model, SupportState(), n=1).omega[0])
@@ -719,7 +719,7 @@ def _stability_message(model, stepper: _Stepper, q, kin, t: float) -> str:
     """A warning text when the frozen-state model at ``q`` has a growing mode, else ''."""
     if stepper.frozen_stiffness_is_positive(q):
         return ""  # K > 0 with a gyroscopic C: stable (Thomson–Tait)
-    from .modal import modes
+    from ..analysis.modal import modes
 
     v, w, a, _, g = kin
     state = state_from_kinematics((v, w, a, (0.0, 0.0, 0.0), g))  # frozen: α left out

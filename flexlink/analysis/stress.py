@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _checks
-from .model import BeamModel
+from .. import _checks
+from ..fe.model import BeamModel
 
 
 @dataclass(frozen=True)

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .beam import Beam
-from .elements import Shapes
+from ..beam import Beam
+from .elements import Shapes, theory_from_name
 
 #: Gauss–Legendre points per element; 5 points integrate degree 9 exactly,
 #: above the degree 7 of the highest integrand (cubic n₂ times two slopes of
@@ -60,7 +60,7 @@ def shear_parameters(beam: Beam) -> tuple[np.ndarray, np.ndarray]:
     any variation of the properties within it.
     """
     h = np.diff(beam.nodes)
-    if not beam.theory.needs_shear:
+    if not theory_from_name(beam.theory).needs_shear:
         return np.zeros_like(h), np.zeros_like(h)
     p = beam.properties
     mid = 0.5 * (beam.nodes[:-1] + beam.nodes[1:])
@@ -74,7 +74,7 @@ def element_shapes(beam: Beam, xi) -> Shapes:
     h = np.diff(beam.nodes)[:, None]
     phi_v, phi_w = shear_parameters(beam)
     xi = np.atleast_1d(np.asarray(xi, dtype=float))[None, :]
-    return beam.theory.shapes(xi, h, phi_v[:, None], phi_w[:, None])
+    return theory_from_name(beam.theory).shapes(xi, h, phi_v[:, None], phi_w[:, None])
 
 
 def quadrature(beam: Beam) -> tuple[np.ndarray, np.ndarray, Shapes]:
@@ -130,7 +130,9 @@ def integrate(beam: Beam) -> ElementMatrices:
     f1 = {a: vec(rhoA * x, N[a]) for a in FIELDS}
 
     if m_tip > 0.0:
-        tip = beam.theory.shapes(1.0, h[-1], *(phi[-1] for phi in shear_parameters(beam)))
+        tip = theory_from_name(beam.theory).shapes(
+            1.0, h[-1], *(phi[-1] for phi in shear_parameters(beam))
+        )
         Nt = {"s": tip.s, "v": tip.v, "w": tip.w}
         for (a, b), Pab in P.items():
             if a <= b:  # P[b, a] is a transposed view of P[a, b] and follows it

@@ -23,10 +23,10 @@ import numpy as np
 import scipy.sparse.linalg as spla
 from scipy.linalg import blas, lapack
 
-from . import banded as bd
-from .dofs import DofMap
-from .model import BeamModel
-from .state import SupportState
+from ..fe import banded as bd
+from ..fe.dofs import DofMap
+from ..fe.model import BeamModel
+from ..state import SupportState
 
 #: Relative size of a real part below which a mode counts as neutrally stable:
 #: round-off in λ from the shift-invert solve is ~1e-13 |λ| for the modes returned.

@@ -9,9 +9,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import banded as bd
-from .beam import _PROPERTY_NAMES, Beam, SpanProperties
-from .model import (
+from ..analysis.stress import Stresses, stresses
+from ..beam import _PROPERTY_NAMES, Beam, SpanProperties
+from ..fe import banded as bd
+from ..fe.model import (
     BeamModel,
     components,
     gyro_map,
@@ -19,7 +20,6 @@ from .model import (
     motion_scalars,
     stiffness_map,
 )
-from .stress import Stresses, stresses
 
 
 class SimulationError(RuntimeError):
@@ -238,7 +238,7 @@ class Response:
                 arrays[f"beam_{name}"] = np.asarray(value)
         meta = {
             "format": "flexlink.Response/1",
-            "theory": beam.theory.name,
+            "theory": beam.theory,
             "tip_mass": beam.tip_mass,
             "motion_induced_stiffness": self.model.motion_induced_stiffness,
             "status": self.status,

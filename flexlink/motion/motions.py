@@ -23,8 +23,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from . import _checks
-from .state import SupportState
+from .. import _checks
+from ..state import SupportState
 
 Vec = tuple[float, float, float]
 #: ``(velocity, omega, acceleration, alpha, gravity)``, each a 3-tuple (SI, ``b`` components).

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..beam import theory_name
 from . import dofs
 
 
@@ -221,13 +222,6 @@ class Timoshenko(Theory):
 THEORIES: dict[str, type[Theory]] = {"euler-bernoulli": EulerBernoulli, "timoshenko": Timoshenko}
 
 
-def theory_from_name(name: str) -> Theory:
-    """Return the theory for ``"euler-bernoulli"`` or ``"timoshenko"`` (case-insensitive)."""
-    key = (
-        name.strip().lower().replace("_", "-").replace(" ", "-") if isinstance(name, str) else name
-    )
-    aliases = {"eb": "euler-bernoulli", "euler": "euler-bernoulli", "timo": "timoshenko"}
-    key = aliases.get(key, key)
-    if key not in THEORIES:
-        raise ValueError(f"theory must be one of 'euler-bernoulli', 'timoshenko'; got {name!r}")
-    return THEORIES[key]()
+def theory_from_name(name) -> Theory:
+    """The theory object for a name (see :func:`flexlink.beam.theory_name`) or a Theory."""
+    return THEORIES[theory_name(name)]()

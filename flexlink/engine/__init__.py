@@ -1,0 +1,1 @@
+"""Adapter layer for Pinocchio (the only package that may import ``pinocchio``, lazily)."""

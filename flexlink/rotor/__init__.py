@@ -1,0 +1,1 @@
+"""Adapter layer for rotor-blade studies (blade sections, Campbell diagrams, sweeps)."""

@@ -1,0 +1,1 @@
+"""Adapter layer for meshcat (the only package that may import ``meshcat``, lazily)."""
