@@ -5,7 +5,15 @@ import pytest
 
 import flexlink as fl
 from flexlink.fe.assembly import integrate
-from flexlink.fe.dofs import ELEMENT_AXIAL, ELEMENT_PLANE
+from flexlink.fe.dofs import element_positions
+
+# Element-local positions of the axial pair and of each bending plane (5 fields per node).
+_NAMES = fl.EulerBernoulli.dof_names
+ELEMENT_AXIAL = element_positions(_NAMES, ("s",))
+ELEMENT_PLANE = {
+    "v": element_positions(_NAMES, ("v", "theta_v")),
+    "w": element_positions(_NAMES, ("w", "theta_w")),
+}
 
 # Quadrature of polynomials with 5 Gauss points is exact; what is left is round-off
 # of sums of O(1) terms, so 1e-12 relative covers every comparison here.

@@ -83,7 +83,7 @@ def test_chordwise_falls_to_zero_at_axial_divergence_speed():
     assert not banded.symmetric_part_is_positive_definite(
         model.stiffness_band(fl.SupportState(omega=[0, 0, 1.0001 * gamma_fe]))
     )
-    assert K.shape == (model.n_dof, banded.LDAB)
+    assert K.shape == (model.n_dof, banded.ldab(model.dofs.half_bandwidth))
 
 
 def test_conventional_model_loses_stability_past_first_bending_frequency():

@@ -581,7 +581,8 @@ def test_damped_step_equals_a_dense_textbook_generalized_alpha(scheme, kind):
         U, D = damping.factors(model)
         Cd = U @ np.diag(D) @ U.T
     h, steps = 0.01, 40
-    resp = fl.simulate(model, motion, steps * h, h, scheme=scheme, damping=damping)
+    # the 3D path (the oracle is on the whole model; the in-plane path is tested below)
+    resp = fl.simulate(model, motion, steps * h, h, scheme=scheme, damping=damping, in_plane=False)
     d, _ = _textbook_generalized_alpha(model, motion, scheme, h, steps, damping=Cd)
     # the same step by two routes (Woodbury for the modal case): round-off
     np.testing.assert_allclose(resp.d[-1], d, rtol=0, atol=1e-10 * np.abs(d).max())

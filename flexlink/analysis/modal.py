@@ -146,7 +146,7 @@ def modes(
     Q = sigma * sigma * M + sigma * C + K if sigma else K
     lu, piv, info = bd.factor(Q)
     if info != 0:  # exactly singular at the shift (a divergence point): move off it
-        diag = bd.KL + bd.KU
+        diag = 2 * bd.half_bandwidth(K)
         sigma += 1e-7 * np.sqrt(np.abs(K[:, diag]).max() / np.abs(M[:, diag]).max())
         lu, piv, info = bd.factor(sigma * sigma * M + sigma * C + K)
     operator = _ShiftInvert(M, C + sigma * M, lu, piv, sigma, _frequency_scale(M, K, lu, piv))
@@ -188,10 +188,12 @@ class _ShiftInvert:
         self._M, self._CsM = M, CsM
         self._nM, self._nCsM = (-gamma * M).T, (-CsM).T
         self._lu, self._piv, self._sigma = lu, piv, sigma
+        self._kl = bd.half_bandwidth(M)
         self.gamma = gamma
 
     def apply(self, z: np.ndarray) -> np.ndarray:
-        N, kl, ku = self.N, bd.KL, bd.KU
+        N, kl = self.N, self._kl
+        ku = kl
         # The BLAS/LAPACK wrappers are called directly: at tens of DOFs the
         # argument checks of the convenience functions cost more than the work.
         rhs = blas.dgbmv(N, N, kl, ku + kl, 1.0, self._nCsM, z[:N])

@@ -35,7 +35,7 @@ FIELDS = ("s", "v", "w")
 
 @dataclass(frozen=True)
 class ElementMatrices:
-    """Element stacks of every component: ``(n_elements, 10, 10)`` or ``(n_elements, 10)``."""
+    """Element stacks of every component: ``(n_elements, e, e)`` or ``(n_elements, e)``."""
 
     P: dict[tuple[str, str], np.ndarray]
     M_rot: np.ndarray
@@ -70,7 +70,7 @@ def shear_parameters(beam: Beam) -> tuple[np.ndarray, np.ndarray]:
 
 
 def element_shapes(beam: Beam, xi) -> Shapes:
-    """Shape functions of every element at local ``xi``; arrays ``(n_el, len(xi), 10)``."""
+    """Shape functions of every element at local ``xi``; arrays ``(n_el, len(xi), e)``."""
     h = np.diff(beam.nodes)[:, None]
     phi_v, phi_w = shear_parameters(beam)
     xi = np.atleast_1d(np.asarray(xi, dtype=float))[None, :]

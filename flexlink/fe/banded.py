@@ -1,10 +1,13 @@
 """Banded storage of the assembled matrices and the LAPACK calls on it.
 
-Every assembled matrix of a beam has half-bandwidth ``KL = KU = 9``. It is
-stored as an array ``data`` of shape ``(n, LDAB)`` in C order, ``LDAB =
-2·KL + KU + 1 = 28``, so that ``data.T`` is exactly LAPACK's ``dgbtrf``
-band layout in Fortran order (``A[i, j]`` at ``ab[KL + KU + i − j, j]``,
-the top ``KL`` rows being the factorisation's workspace). A linear
+Every assembled matrix of a beam has equal lower and upper half-bandwidths
+``kl = ku`` (the DOF map's ``half_bandwidth``: 9 for five fields per node).
+It is stored as an array ``data`` of shape ``(n, ldab)`` in C order,
+``ldab = 3 kl + 1``, so that ``data.T`` is exactly LAPACK's ``dgbtrf`` band
+layout in Fortran order (``A[i, j]`` at ``ab[2 kl + i − j, j]``, the top
+``kl`` rows being the factorisation's workspace). Every function here reads
+``kl`` from the array it is given (:func:`half_bandwidth`), so a model with
+another number of fields per node, or a sub-layout of one, uses the same code. A linear
 combination of stacked components, ``coef @ stack.reshape(k, -1)``, is then
 already a factorisable band: no copy, no transposition, no index work.
 
@@ -19,11 +22,15 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.linalg import blas, lapack
 
-from .dofs import HALF_BANDWIDTH
 
-KL = KU = HALF_BANDWIDTH
-LDAB = 2 * KL + KU + 1
-_DIAG = KL + KU  # row of the main diagonal in the LAPACK band
+def ldab(kl: int) -> int:
+    """Row length ``3 kl + 1`` of a stored band of half-bandwidth ``kl``."""
+    return 3 * kl + 1
+
+
+def half_bandwidth(band: np.ndarray) -> int:
+    """``kl`` of a band stored as ``(..., n, 3 kl + 1)``, or of its LU from :func:`factor`."""
+    return (band.shape[-1] - 1) // 3
 
 
 class Assembler:
@@ -31,58 +38,91 @@ class Assembler:
 
     Parameters
     ----------
-    element_free : ndarray of int, shape (n_elements, 10)
+    element_free : ndarray of int, shape (n_elements, e)
         Free DOF index of each element DOF, −1 where the DOF is clamped.
     n : int
         Number of free DOFs.
+    kl : int
+        Half-bandwidth of the assembled matrices.
     """
 
-    def __init__(self, element_free: np.ndarray, n: int) -> None:
+    def __init__(self, element_free: np.ndarray, n: int, kl: int) -> None:
         self.n = int(n)
+        self.kl = int(kl)
+        self.ldab = ldab(self.kl)
+        if np.any(np.abs(element_free[:, :, None] - element_free[:, None, :]) > self.kl):
+            raise ValueError(f"element DOFs couple wider than the half-bandwidth {kl}")
         gi = element_free[:, :, None]
         gj = element_free[:, None, :]
         keep = (gi >= 0) & (gj >= 0)
         gi, gj = np.broadcast_arrays(gi, gj)
         self._keep = keep
-        self._flat = (gj * LDAB + _DIAG + gi - gj)[keep]
+        self._flat = (gj * self.ldab + 2 * self.kl + gi - gj)[keep]
         self._vkeep = element_free >= 0
         self._vflat = element_free[self._vkeep]
 
     def matrix(self, stack: np.ndarray) -> np.ndarray:
-        """Element matrices ``(n_elements, 10, 10)`` to a band ``(n, LDAB)``."""
-        out = np.bincount(self._flat, weights=stack[self._keep], minlength=self.n * LDAB)
-        return out.reshape(self.n, LDAB)
+        """Element matrices ``(n_elements, e, e)`` to a band ``(n, 3 kl + 1)``."""
+        out = np.bincount(self._flat, weights=stack[self._keep], minlength=self.n * self.ldab)
+        return out.reshape(self.n, self.ldab)
 
     def vector(self, stack: np.ndarray) -> np.ndarray:
-        """Element vectors ``(n_elements, 10)`` to a global vector ``(n,)``."""
+        """Element vectors ``(n_elements, e)`` to a global vector ``(n,)``."""
         return np.bincount(self._vflat, weights=stack[self._vkeep], minlength=self.n)
 
 
 def matvec(band: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """``A @ x`` for a band ``(n, LDAB)`` and a vector ``(n,)``."""
-    n = band.shape[0]
-    if n < LDAB:  # the BLAS wrapper insists on n >= kl + ku + 1
+    """``A @ x`` for a band ``(n, 3 kl + 1)`` and a vector ``(n,)`` or a block ``(n, k)``."""
+    n, kl = band.shape[0], half_bandwidth(band)
+    x = np.asarray(x, dtype=float)
+    if n <= 3 * kl:  # the BLAS wrapper insists on n >= kl + ku + 1
         return to_dense(band) @ x
-    # The KL workspace rows are zero, so they read as extra (empty) upper diagonals.
-    return blas.dgbmv(n, n, KL, KU + KL, 1.0, band.T, x)
+    if x.ndim == 2:
+        return np.column_stack([matvec(band, c) for c in x.T]).reshape(x.shape)
+    # The kl workspace rows are zero, so they read as extra (empty) upper diagonals.
+    return blas.dgbmv(n, n, kl, 2 * kl, 1.0, band.T, x)
 
 
 def factor(band: np.ndarray, *, overwrite: bool = False):
     """LU-factorise a band; returns ``(lu, piv, info)`` (``info > 0``: singular)."""
-    return lapack.dgbtrf(band.T, KL, KU, overwrite_ab=overwrite)
+    kl = half_bandwidth(band)
+    return lapack.dgbtrf(band.T, kl, kl, overwrite_ab=overwrite)
 
 
 def solve(lu: np.ndarray, piv: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Solve with a factorisation from :func:`factor`; ``b`` of shape (n,) or (n, k)."""
-    x, info = lapack.dgbtrs(lu, KL, KU, b, piv)
+    kl = (lu.shape[0] - 1) // 3
+    x, info = lapack.dgbtrs(lu, kl, kl, b, piv)
     if info != 0:  # pragma: no cover - only for malformed arguments
         raise RuntimeError(f"dgbtrs failed with info={info}")
     return x
 
 
-def half_bandwidth(band: np.ndarray) -> int:
-    """``KL`` of a band stored as ``(n, 3 KL + 1)`` (the model's, or a narrower sub-band)."""
-    return (band.shape[1] - 1) // 3
+def sub_bands(bands: np.ndarray, keep: np.ndarray, kl: int) -> np.ndarray:
+    """Rows and columns ``keep`` of stacked bands ``(k, n, 3 K + 1)``, re-banded at ``kl``.
+
+    ``keep`` are the parent indices of a layout's DOFs (:meth:`DofMap.layout`),
+    ``kl`` its half-bandwidth; an entry of the parent band that would fall
+    outside it means the layout does not fit and raises.
+    """
+    k, n, _ = bands.shape
+    K = half_bandwidth(bands)
+    sub = np.full(n, -1)
+    sub[keep] = np.arange(keep.size)
+    j = np.repeat(np.arange(n), 2 * K + 1)
+    i = j + np.tile(np.arange(-K, K + 1), n)
+    ok = (i >= 0) & (i < n)
+    i, j = i[ok], j[ok]
+    both = (sub[i] >= 0) & (sub[j] >= 0)
+    i, j = i[both], j[both]
+    si, sj = sub[i], sub[j]
+    values = bands[:, j, 2 * K + i - j]
+    wide = np.abs(si - sj) > kl
+    if np.any(wide & np.any(values != 0.0, axis=0)):
+        raise ValueError(f"the layout couples DOFs wider than its half-bandwidth {kl}")
+    out = np.zeros((k, keep.size, ldab(kl)))
+    out[:, sj[~wide], 2 * kl + si[~wide] - sj[~wide]] = values[:, ~wide]
+    return out
 
 
 def to_dense(band: np.ndarray) -> np.ndarray:
@@ -96,14 +136,14 @@ def to_dense(band: np.ndarray) -> np.ndarray:
 
 
 def to_sparse(band: np.ndarray) -> sp.csr_array:
-    """A band ``(n, LDAB)`` to a ``scipy.sparse.csr_array``."""
-    n = band.shape[0]
-    offsets = np.arange(-KU, KL + 1)
+    """A band ``(n, 3 kl + 1)`` to a ``scipy.sparse.csr_array``."""
+    n, kl = band.shape[0], half_bandwidth(band)
+    offsets = np.arange(-kl, kl + 1)
     diags = []
     for off in offsets:  # off = i - j; dia_array wants data indexed by column j
         d = np.zeros(n)
         j = np.arange(max(0, -off), min(n, n - off))
-        d[j] = band[j, _DIAG + off]
+        d[j] = band[j, 2 * kl + off]
         diags.append(d)
     # dia offset k holds A[i, i + k], i.e. off = -k.
     return sp.dia_array((np.array(diags), -offsets), shape=(n, n)).tocsr()
@@ -125,7 +165,7 @@ class BandMatrix:
 
     Attributes
     ----------
-    data : ndarray, shape (n, 28)
+    data : ndarray, shape (n, 3 kl + 1)
         The band (see the module docstring for the layout).
     shape : tuple of int
         ``(n, n)``.
@@ -138,13 +178,10 @@ class BandMatrix:
         self.shape = (data.shape[0], data.shape[0])
 
     def __repr__(self) -> str:
-        return f"BandMatrix(n={self.shape[0]}, half_bandwidth={KL})"
+        return f"BandMatrix(n={self.shape[0]}, half_bandwidth={half_bandwidth(self.data)})"
 
     def __matmul__(self, x):
-        x = np.asarray(x, dtype=float)
-        if x.ndim == 1:
-            return matvec(self.data, x)
-        return np.column_stack([matvec(self.data, c) for c in x.T])
+        return matvec(self.data, x)
 
     def toarray(self) -> np.ndarray:
         """Dense copy, shape ``(n, n)``."""
@@ -156,4 +193,4 @@ class BandMatrix:
 
     def diagonal(self) -> np.ndarray:
         """Main diagonal, shape ``(n,)``."""
-        return self.data[:, _DIAG].copy()
+        return self.data[:, 2 * half_bandwidth(self.data)].copy()

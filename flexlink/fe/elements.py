@@ -2,7 +2,7 @@
 
 A theory answers one question: at local coordinates ``xi`` of elements of
 length ``h`` (and shear parameters ``phi``), what are the interpolation
-functions of each field in the element's 10 DOFs? The generic integrator in
+functions of each field in the element's DOFs (those of its two nodes)? The generic integrator in
 :mod:`flexlink.assembly` turns them into every matrix of the spec; the same
 functions evaluate fields and stresses anywhere along the span.
 
@@ -27,8 +27,9 @@ from . import dofs
 class Shapes:
     """Interpolation functions of the fields in element DOF space.
 
-    Every array has shape ``(..., 10)`` (the leading shape is that of the
-    evaluation points); ``None`` where a theory has no such field.
+    Every array has shape ``(..., e)`` with ``e`` the element's DOFs (the
+    leading shape is that of the evaluation points); ``None`` where a theory
+    has no such field.
 
     Attributes
     ----------
@@ -125,11 +126,15 @@ def interdependent_bending(xi, h, phi):
     return N, dN, d2N, Npsi, d2N
 
 
-def _embed(parts: dict[str, np.ndarray], shape: tuple[int, ...]) -> dict[str, np.ndarray]:
+def _embed(
+    names: tuple[str, ...], parts: dict[str, tuple], shape: tuple[int, ...]
+) -> dict[str, np.ndarray]:
+    """Shape functions of single fields into the element DOF space of nodal ``names``."""
     out = {}
-    for name, (index, values) in parts.items():
-        a = np.zeros(shape + (dofs.ELEMENT_DOFS,))
-        a[..., index] = values
+    size = 2 * len(names)
+    for name, (fields, values) in parts.items():
+        a = np.zeros(shape + (size,))
+        a[..., dofs.element_positions(names, fields)] = values
         out[name] = a
     return out
 
@@ -176,8 +181,9 @@ class EulerBernoulli(Theory):
         Ns, dNs = self._axial(xi, h)
         N, dN, d2N, _, _ = interdependent_bending(xi, h, 0.0)
         lead = Ns.shape[:-1]
-        ax, pv, pw = dofs.ELEMENT_AXIAL, dofs.ELEMENT_PLANE["v"], dofs.ELEMENT_PLANE["w"]
+        ax, pv, pw = ("s",), ("v", "theta_v"), ("w", "theta_w")
         f = _embed(
+            self.dof_names,
             {
                 "s": (ax, Ns),
                 "ds": (ax, dNs),
@@ -207,7 +213,7 @@ class Timoshenko(Theory):
     def shapes(self, xi, h, phi_v, phi_w) -> Shapes:
         Ns, dNs = self._axial(xi, h)
         lead = Ns.shape[:-1]
-        ax, pv, pw = dofs.ELEMENT_AXIAL, dofs.ELEMENT_PLANE["v"], dofs.ELEMENT_PLANE["w"]
+        ax, pv, pw = ("s",), ("v", "psi_v"), ("w", "psi_w")
         parts = {"s": (ax, Ns), "ds": (ax, dNs)}
         for plane, index, phi in (("v", pv, phi_v), ("w", pw, phi_w)):
             N, dN, _, Npsi, dNpsi = interdependent_bending(xi, h, phi)
@@ -216,7 +222,7 @@ class Timoshenko(Theory):
             parts["curv_" + plane] = (index, dNpsi)
             parts["shear_" + plane] = (index, dN - Npsi)
             parts["rot_" + plane] = (index, Npsi)
-        return Shapes(**_embed(parts, lead))
+        return Shapes(**_embed(self.dof_names, parts, lead))
 
 
 THEORIES: dict[str, type[Theory]] = {"euler-bernoulli": EulerBernoulli, "timoshenko": Timoshenko}

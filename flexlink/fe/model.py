@@ -25,7 +25,7 @@ from ..beam import Beam
 from ..state import SupportState
 from . import banded as bd
 from .assembly import integrate, quadrature, shear_parameters
-from .dofs import DOFS_PER_NODE, DofMap
+from .dofs import DofMap
 from .elements import theory_from_name
 
 #: Order of the stiffness components in :attr:`BeamModel.stiffness_stack`.
@@ -68,6 +68,13 @@ Q_NAMES = (
     "1", "w_x", "w_y", "w_z", "a_x", "a_y", "a_z",
     "w_xx", "w_yy", "w_zz", "w_xy", "w_xz", "w_yz", "A_x", "A_y", "A_z",
 )  # fmt: skip
+
+
+#: The motion scalars that can be non-zero for a motion in the root's x–y plane
+#: (``ω ∥ z``, ``Ā_O`` and ``g`` in the plane): 1, ω_z, α_z, ω_z², A_x, A_y.
+IN_PLANE_SCALARS = (0, 3, 6, 9, 13, 14)
+#: The others; a motion that declared itself in-plane must keep them zero.
+OUT_OF_PLANE_SCALARS = tuple(k for k in range(N_Q) if k not in IN_PLANE_SCALARS)
 
 
 def motion_scalars(kin) -> list[float]:
@@ -148,8 +155,8 @@ def load_coefficients(state: SupportState) -> np.ndarray:
 
 
 def components(model: BeamModel) -> np.ndarray:
-    """``[M, *STIFFNESS_COMPONENTS]`` of a model stacked, bands ``(13, n_dof, LDAB)``."""
-    return np.concatenate([model.mass_band[None], model.stiffness_stack])
+    """``[M, *STIFFNESS_COMPONENTS]`` of a model, bands ``(13, n_dof, ldab)`` (read-only)."""
+    return model.components
 
 
 class BeamModel:
@@ -164,24 +171,36 @@ class BeamModel:
         of the stretch formulation (default). ``False`` gives the
         conventional linear Cartesian model that the paper argues against.
 
+    A model is constant: it is built once, its arrays are read-only, and
+    nothing a run or an analysis does is stored in it (a run's own data lives
+    in its :class:`~flexlink.Integrator`), so it pickles to the same size
+    before and after any run, and one model serves any number of runs side
+    by side. Band widths follow the DOF map: ``ldab = 3 kl + 1`` with
+    ``kl = dofs.half_bandwidth`` (28 for five fields per node).
+
     Attributes
     ----------
     dofs : DofMap
-        Free-DOF numbering (node-major, root clamped).
+        Free-DOF numbering (node-major, root clamped); its fields per node
+        set every width below.
+    theory : Theory
+        The beam theory's shape functions.
     n_dof : int
-        Number of free DOFs, ``5 · n_elements``.
-    mass_band : ndarray, shape (n_dof, 28)
-        ``M`` (translational plus rotary inertia), banded.
-    translational_mass_band : ndarray, shape (n_dof, 28)
+        Number of free DOFs, ``dofs.per_node · n_elements``.
+    components : ndarray, shape (13, n_dof, ldab)
+        ``M`` then the :data:`STIFFNESS_COMPONENTS`, banded.
+    mass_band : ndarray, shape (n_dof, ldab)
+        ``M`` (translational plus rotary inertia), banded (``components[0]``).
+    translational_mass_band : ndarray, shape (n_dof, ldab)
         ``M_t``, banded.
-    stiffness_stack : ndarray, shape (12, n_dof, 28)
-        The components :data:`STIFFNESS_COMPONENTS`, banded.
+    stiffness_stack : ndarray, shape (12, n_dof, ldab)
+        The components :data:`STIFFNESS_COMPONENTS`, banded (``components[1:]``).
     load_stack : ndarray, shape (6, n_dof)
         The load vectors :data:`LOAD_COMPONENTS`.
-    root_blocks : ndarray, shape (13, 5, 5)
+    root_blocks : ndarray, shape (13, p, p)
         ``M`` then the :data:`STIFFNESS_COMPONENTS`, rows of the clamped root
-        DOFs against the DOFs of node 1 (for the root reactions).
-    root_loads : ndarray, shape (6, 5)
+        DOFs against the ``p = dofs.per_node`` DOFs of node 1 (root reactions).
+    root_loads : ndarray, shape (6, p)
         The load components at the root DOFs.
     """
 
@@ -193,7 +212,9 @@ class BeamModel:
         self.theory = theory_from_name(beam.theory)
         self.dofs = DofMap(self.theory.dof_names, beam.nodes.size)
         self.n_dof = self.dofs.n_free
-        self._assembler = bd.Assembler(self.dofs.element_free_indices(), self.n_dof)
+        self._assembler = bd.Assembler(
+            self.dofs.element_free_indices(), self.n_dof, self.dofs.half_bandwidth
+        )
         el = integrate(beam)
         P = el.P
         M_t = P["s", "s"] + P["v", "v"] + P["w", "w"]
@@ -212,18 +233,19 @@ class BeamModel:
             "K_N2": el.K_N2,
         }
         n = self.n_dof
-        self.stiffness_stack = np.empty((len(STIFFNESS_COMPONENTS), n, bd.LDAB))
+        self.components = np.empty((1 + len(STIFFNESS_COMPONENTS), n, self._assembler.ldab))
+        self.components[0] = self._assembler.matrix(M_t + el.M_rot)
         for k, name in enumerate(STIFFNESS_COMPONENTS):
-            self.stiffness_stack[k] = self._assembler.matrix(components[name])
+            self.components[1 + k] = self._assembler.matrix(components[name])
         self.translational_mass_band = self._assembler.matrix(M_t)
-        self.mass_band = self._assembler.matrix(M_t + el.M_rot)
         self.load_stack = np.empty((len(LOAD_COMPONENTS), n))
         for k, name in enumerate(LOAD_COMPONENTS):
             kind, field = name.split("_")
             source = el.f0 if kind == "f0" else el.f1
             self.load_stack[k] = self._assembler.vector(source[field])
         # Clamped-root rows against node 1 (element 0), for the root reactions.
-        r, f = slice(0, DOFS_PER_NODE), slice(DOFS_PER_NODE, None)  # root and node-1 DOFs
+        per = self.dofs.per_node
+        r, f = slice(0, per), slice(per, None)  # root and node-1 DOFs of element 0
         root_mass = (M_t + el.M_rot)[0, r, f]
         self.root_blocks = np.stack(
             [root_mass] + [components[name][0, r, f] for name in STIFFNESS_COMPONENTS]
@@ -234,9 +256,31 @@ class BeamModel:
                 for name in LOAD_COMPONENTS
             ]
         )
-        self._flat_stiffness = self.stiffness_stack.reshape(len(STIFFNESS_COMPONENTS), -1)
-        self._gyro_flat = self._flat_stiffness[1:4]
         self._phi = shear_parameters(beam)
+        for a in (
+            self.components,
+            self.translational_mass_band,
+            self.load_stack,
+            self.root_blocks,
+            self.root_loads,
+            *self._phi,
+        ):
+            a.setflags(write=False)
+
+    @property
+    def mass_band(self) -> np.ndarray:
+        """``M`` banded, shape ``(n_dof, ldab)`` (a read-only view of ``components[0]``)."""
+        return self.components[0]
+
+    @property
+    def stiffness_stack(self) -> np.ndarray:
+        """:data:`STIFFNESS_COMPONENTS` banded, ``(12, n_dof, ldab)`` (read-only view)."""
+        return self.components[1:]
+
+    @property
+    def ldab(self) -> int:
+        """Row length ``3 kl + 1`` of the stored bands."""
+        return self.components.shape[-1]
 
     def __repr__(self) -> str:
         b = self.beam
@@ -244,6 +288,27 @@ class BeamModel:
             f"BeamModel({b.theory}, L={b.length:g} m, {b.n_elements} elements, "
             f"{self.n_dof} DOFs, motion_induced_stiffness={self.motion_induced_stiffness})"
         )
+
+    # ----------------------------------------------------------------- layouts
+    def in_plane_layout(self):
+        """The layout of the in-plane fields ``(s, v, θ_v)`` (or ``ψ_v``).
+
+        For a motion in the root's x–y plane (``ω ∥ z``, ``Ā_O`` and ``g`` in
+        the plane) they decouple exactly from the others, which stay zero from rest.
+        """
+        return self.dofs.layout(("s",) + self.dofs.plane_fields("v"))
+
+    def restricted(self, layout) -> tuple[np.ndarray, np.ndarray]:
+        """``(components, load_stack)`` on a layout of :attr:`dofs`, re-banded at its width.
+
+        Computed on each call (a model stores nothing a run needs): callers cache.
+        """
+        if layout.parent is None:
+            return self.components, self.load_stack
+        if layout.parent != self.dofs:
+            raise ValueError("layout must be a layout of this model's DOF map (model.dofs)")
+        comps = bd.sub_bands(self.components, layout.in_parent, layout.half_bandwidth)
+        return comps, self.load_stack[:, layout.in_parent]
 
     # ------------------------------------------------------------------ system
     def _check_state(self, state) -> SupportState:
@@ -255,18 +320,19 @@ class BeamModel:
         return state
 
     def stiffness_band(self, state: SupportState, *, include_alpha: bool = True) -> np.ndarray:
-        """``K`` for ``state`` as a band ``(n_dof, 28)`` (unsymmetric when ``α ≠ 0``)."""
+        """``K`` for ``state`` as a band ``(n_dof, ldab)`` (unsymmetric when ``α ≠ 0``)."""
         c = stiffness_coefficients(
             self._check_state(state),
             motion_induced_stiffness=self.motion_induced_stiffness,
             include_alpha=include_alpha,
         )
-        return (c @ self._flat_stiffness).reshape(self.n_dof, bd.LDAB)
+        flat = self.components[1:].reshape(len(STIFFNESS_COMPONENTS), -1)
+        return (c @ flat).reshape(self.n_dof, self.ldab)
 
     def damping_band(self, state: SupportState) -> np.ndarray:
-        """Gyroscopic ``C = 2 Σ ωᵢ Gᵢ`` for ``state`` as a band ``(n_dof, 28)`` (skew)."""
+        """Gyroscopic ``C = 2 Σ ωᵢ Gᵢ`` for ``state`` as a band ``(n_dof, ldab)`` (skew)."""
         w = 2.0 * self._check_state(state).omega
-        return (w @ self._gyro_flat).reshape(self.n_dof, bd.LDAB)
+        return (w @ self.components[2:5].reshape(3, -1)).reshape(self.n_dof, self.ldab)
 
     def force(self, state: SupportState) -> np.ndarray:
         """Load vector ``F`` of the rigid motion for ``state``, shape ``(n_dof,)``."""

@@ -85,11 +85,24 @@ class ModalDamping:
             raise ValueError("ratios must hold at least one damping ratio")
         object.__setattr__(self, "ratios", tuple(float(x) for x in z))
 
-    def factors(self, model) -> tuple[np.ndarray, np.ndarray]:
-        """``(U, D)`` with ``C_ζ = U diag(D) Uᵀ``, ``U = MΦ`` (n_dof, m), ``D = 2ζω`` (m,)."""
-        from scipy.linalg import eigh
-        from scipy.sparse.linalg import eigsh
+    def in_plane(self) -> bool:
+        """Whether the reference state keeps the in-plane fields apart (see :class:`Motion`)."""
+        st = self.state
+        if st is None:
+            return True
+        w, a, al, g = st.omega, st.acceleration, st.alpha, st.gravity
+        return not (w[0] or w[1] or al[0] or al[1] or a[2] or g[2])
 
+    def factors(self, model, layout=None) -> tuple[np.ndarray, np.ndarray]:
+        """``(U, D)`` with ``C_ζ = U diag(D) Uᵀ``, ``U = MΦ`` (n, m'), ``D = 2ζω`` (m',).
+
+        On the model's DOF map (``layout=None``) ``m' = len(ratios)``. On a
+        layout whose fields decouple from the others in the reference state
+        (the in-plane fields, :meth:`in_plane`), the modes of the layout and
+        of its complement are found separately, ranked together by frequency
+        so that ``ratios[k]`` goes to the k-th lowest mode of the model, and
+        only the layout's are returned: the same damping as on the whole model.
+        """
         from ..state import SupportState
 
         state = SupportState() if self.state is None else self.state
@@ -98,17 +111,43 @@ class ModalDamping:
             raise ValueError(f"ratios gives {m} modes but the model has only {model.n_dof} DOFs")
         K = model.stiffness_band(state, include_alpha=False)
         M = model.mass_band
-        if model.n_dof <= 400:
-            w2, Phi = eigh(bd.to_dense(K), bd.to_dense(M), subset_by_index=(0, m - 1))
-        else:
-            w2, Phi = eigsh(bd.to_sparse(K), k=m, M=bd.to_sparse(M), sigma=0.0, which="LM")
-            order = np.argsort(w2)
-            w2, Phi = w2[order], Phi[:, order]
-        if np.any(w2 <= 0.0):
-            raise ValueError(
-                "modal damping needs a stable reference state (positive (K, M) eigenvalues); "
-                "pass ModalDamping(ratios, state=...) with a state below the divergence speed"
-            )
-        M_Phi = bd.BandMatrix(M) @ Phi
-        norm = np.sqrt(np.einsum("ik,ik->k", Phi, M_Phi))  # mass-normalise: U = M Φ / ‖Φ‖_M
-        return M_Phi / norm, 2.0 * np.asarray(self.ratios) * np.sqrt(w2)
+        if layout is None or layout.parent is None:
+            w2, U = _lowest_modes(K, M, m)
+            return U, 2.0 * np.asarray(self.ratios) * np.sqrt(w2)
+        parts = []
+        for sub in (layout, layout.complement()):
+            keep = sub.in_parent
+            Ks, Ms = (bd.sub_bands(b[None], keep, sub.half_bandwidth)[0] for b in (K, M))
+            w2, U = _lowest_modes(Ks, Ms, min(m, sub.n_free - 1))
+            parts.append((w2, U, sub is layout))
+        w2_all = np.concatenate([p[0] for p in parts])
+        mine = np.concatenate([np.full(p[0].size, p[2]) for p in parts])
+        rank = np.argsort(w2_all, kind="stable")[:m]
+        zeta = np.zeros(w2_all.size)
+        zeta[rank] = self.ratios
+        w2, U = parts[0][0], parts[0][1]
+        z = zeta[mine]
+        keep = z > 0.0
+        return U[:, keep], 2.0 * z[keep] * np.sqrt(w2[keep])
+
+
+def _lowest_modes(K: np.ndarray, M: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """The ``m`` lowest ``ω²`` of bands ``(K, M)`` and ``U = MΦ`` mass-normalised."""
+    from scipy.linalg import eigh
+    from scipy.sparse.linalg import eigsh
+
+    n = K.shape[0]
+    if n <= 400:
+        w2, Phi = eigh(bd.to_dense(K), bd.to_dense(M), subset_by_index=(0, m - 1))
+    else:
+        w2, Phi = eigsh(bd.to_sparse(K), k=m, M=bd.to_sparse(M), sigma=0.0, which="LM")
+        order = np.argsort(w2)
+        w2, Phi = w2[order], Phi[:, order]
+    if np.any(w2 <= 0.0):
+        raise ValueError(
+            "modal damping needs a stable reference state (positive (K, M) eigenvalues); "
+            "pass ModalDamping(ratios, state=...) with a state below the divergence speed"
+        )
+    M_Phi = bd.BandMatrix(M) @ Phi
+    norm = np.sqrt(np.einsum("ik,ik->k", Phi, M_Phi))  # mass-normalise: U = M Φ / ‖Φ‖_M
+    return w2, M_Phi / norm

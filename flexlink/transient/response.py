@@ -74,6 +74,12 @@ class Response:
         Warnings raised during the run (for example, the instability warning).
     info : dict
         Run parameters: motion, scheme, dt, steps, damping.
+    placements : ndarray, shape (m, 4, 4), or None
+        ``oMb``, the root frame's placement in the world at the output times
+        (rotation in ``[:3, :3]``, position in ``[:3, 3]``); None when the
+        motion does not say where the root is.
+    events : tuple of InstabilityEvent
+        What the stability monitor found (time, speed, growth rate, kind).
     """
 
     model: BeamModel
@@ -86,6 +92,8 @@ class Response:
     message: str = ""
     warnings: tuple = ()
     info: dict = field(default_factory=dict)
+    placements: np.ndarray | None = None
+    events: tuple = ()
 
     def __repr__(self) -> str:
         t1 = self.t[-1] if self.t.size else 0.0

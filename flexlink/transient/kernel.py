@@ -1,0 +1,373 @@
+"""The arithmetic of one generalised-α step on the component stacks.
+
+Each step solves, for the displacement ``d_{n+1}``,
+
+    S d_{n+1} = F* + M x_M − C(t*) x_C − α_f K(t*) d_n,
+    S = (1−α_m)/(βh²) M + (1−α_f) γ/(βh) C(t*) + (1−α_f) K(t*)
+
+(see :mod:`flexlink.transient.schemes`), where ``x_M``, ``x_C`` are fixed
+linear combinations of ``(d_n, ḋ_n, d̈_n)``. Everything that depends on the
+motion enters through the 16 scalars ``q = (1, ω, α, ωᵢωⱼ, Ā_O − g)`` at
+``t*``, and ``S`` and ``F`` are *linear* in ``q``. So :func:`fold_scheme`,
+a pure function, folds the scheme's coefficients into the component stacks
+once, and a step (:meth:`StepKernel.advance`) is:
+
+* ``S = q @ W`` straight into LAPACK's band layout (for large models over
+  the union sparsity pattern, then scattered); one ``dgbsv`` (factorise and
+  solve), or only ``dgbtrs`` while the support state does not change;
+* ``M x_M − Σ ωᵢ 2Gᵢ x_C`` as *one* ``dgbmv`` on the constant
+  block-diagonal band ``[M; −2G_x; −2G_y; −2G_z]`` (no ``C`` is formed);
+* ``F* +`` that, as one product ``[q, 1, ω_x, ω_y, ω_z] @ [W_F; Y]``;
+* ``(d, ḋ, d̈)_{n+1} = U @ (d_{n+1}, d_n, ḋ_n, d̈_n)``, one small product.
+
+About fifteen numpy/LAPACK calls per step, none of them dense in ``n``.
+This module keeps no time, status or history: that bookkeeping is the
+:class:`~flexlink.Integrator`'s.
+"""
+
+from __future__ import annotations
+
+import operator
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import blas, lapack
+
+from ..fe import banded as bd
+from ..fe.model import gyro_map, load_map, stiffness_map
+from .damping import RayleighDamping
+from .schemes import Scheme
+
+
+@dataclass(frozen=True)
+class Problem:
+    """The component bands a run works on: the whole model, or a layout of it.
+
+    Attributes
+    ----------
+    layout : DofMap
+        The DOF map of the unknowns (the model's, or a layout of it such as the
+        in-plane fields).
+    comps : ndarray, shape (13, n, 3 kl + 1)
+        ``[M, *STIFFNESS_COMPONENTS]`` on the layout.
+    loads : ndarray, shape (6, n)
+        The load components on the layout.
+    q_rows : tuple of int
+        The motion scalars that can be non-zero for the motions this problem takes.
+    axes : tuple of int
+        The axes ``i`` whose gyroscopic ``Gᵢ`` act within the layout.
+    """
+
+    layout: object
+    comps: np.ndarray
+    loads: np.ndarray
+    q_rows: tuple
+    axes: tuple
+
+    @property
+    def n(self) -> int:
+        return self.comps.shape[1]
+
+    @property
+    def kl(self) -> int:
+        return bd.half_bandwidth(self.comps)
+
+
+@dataclass(frozen=True)
+class FoldedScheme:
+    """A scheme's coefficients folded into a problem's stacks for one step size ``h``.
+
+    Everything a step needs that does not change from step to step (see the
+    module docstring for the role of each array).
+    """
+
+    h: float
+    alpha_f: float
+    n: int
+    kl: int
+    q_rows: tuple
+    nS: int
+    W: np.ndarray
+    idx: np.ndarray
+    full_layout: bool
+    WK: np.ndarray | None
+    WF: np.ndarray
+    B: np.ndarray
+    T: np.ndarray
+    UT: np.ndarray
+    picks: tuple
+    k: int
+    modal_scale: float
+
+
+def fold_scheme(
+    problem: Problem,
+    scheme: Scheme,
+    h: float,
+    *,
+    motion_induced: float = 1.0,
+    rayleigh: RayleighDamping | None = None,
+    load=None,
+) -> FoldedScheme:
+    """Fold the coefficients of ``scheme`` at step ``h`` into ``problem``'s stacks.
+
+    Parameters
+    ----------
+    problem : Problem
+    scheme : Scheme
+    h : float
+        Step size, s.
+    motion_induced : float
+        1 to keep the motion-induced stiffness ``K_N``, 0 for the conventional model.
+    rayleigh : RayleighDamping, optional
+    load : array (n,), optional
+        A constant applied load on the problem's layout.
+    """
+    P = problem
+    n, kl = P.n, P.kl
+    ld = bd.ldab(kl)
+    b, g, am, af = scheme.beta, scheme.gamma, scheme.alpha_m, scheme.alpha_f
+    rows = np.array(P.q_rows)
+    flat = P.comps.reshape(P.comps.shape[0], -1)
+    idx = np.flatnonzero(np.any(flat != 0.0, axis=0))
+    compact = flat[:, idx]
+    cM = (1.0 - am) / (b * h * h)
+    cC = (1.0 - af) * g / (b * h)
+    cK = 1.0 - af
+    LK = stiffness_map(motion_induced)
+    LS = cK * LK + cC * gyro_map()
+    LS[0, 0] += cM
+    a_R = rayleigh.mass if rayleigh else 0.0
+    b_R = rayleigh.stiffness if rayleigh else 0.0
+    LS[0, 0] += cC * a_R
+    LS[1, 0] += cC * b_R
+    W = (LS.T @ compact)[rows]  # (rows, nnz)
+    # Trailing motion scalars that no stiffness term uses (Ā_Oy, Ā_Oz) are dropped.
+    nS = int(np.flatnonzero(np.any(W != 0.0, axis=1))[-1]) + 1
+    W = W[:nS]
+    # Small bands: multiply in the full LAPACK layout (no zeroing, no scatter);
+    # large ones: over the union sparsity pattern only, then scatter.
+    full_layout = n * ld <= 4000
+    if full_layout:
+        Wf = np.zeros((nS, n * ld))
+        Wf[:, idx] = W
+        W = Wf
+    WK = np.ascontiguousarray((LK.T @ compact)[rows]) if af else None
+    WF = (load_map().T @ P.loads)[rows]
+    if load is not None:
+        WF[0] += load
+    # z = T @ (d, ḋ, d̈)_n: x_M (Rayleigh's a M folded in), then x_C once per block.
+    dt_ = np.array([1.0, h, (0.5 - b) * h * h])
+    vt_ = np.array([0.0, 1.0, (1.0 - g) * h])
+    xM = (1.0 - am) / (b * h * h) * dt_ - np.array([0.0, 0.0, am])
+    xC = (1.0 - af) * (vt_ - g / (b * h) * dt_) + np.array([0.0, af, 0.0])
+    blocks = [P.comps[0]] + [-2.0 * P.comps[2 + i] for i in P.axes]
+    tail = ["1"] + [1 + i for i in P.axes]  # rhs coefficient of each block's product
+    if b_R:
+        blocks.append(-b_R * P.comps[1])
+        tail.append("1")
+    k = len(blocks)
+    T = np.array([xM - a_R * xC] + [xC] * (k - 1))
+    B = np.ascontiguousarray(np.concatenate(blocks)[:, kl:])  # (k n, 2kl+1)
+    # (d, ḋ, d̈)_{n+1} = U @ (d_{n+1}, d_n, ḋ_n, d̈_n), and the next z = T @ that.
+    ib = 1.0 / (b * h * h)
+    a_row = np.array([ib, -ib, -ib * h, -ib * (0.5 - b) * h * h])
+    v_row = np.array([0.0, 0.0, 1.0, (1.0 - g) * h]) + g * h * a_row
+    U = np.array([[1.0, 0.0, 0.0, 0.0], v_row, a_row])
+    UT = np.ascontiguousarray(np.concatenate([U, T @ U]))  # (3 + k, 4)
+    # qa = [q at q_rows..., q of each block's coefficient (q[0] = 1)] in one itemgetter.
+    picks = tuple(P.q_rows) + tuple(0 if c == "1" else c for c in tail)
+    return FoldedScheme(
+        h=h,
+        alpha_f=af,
+        n=n,
+        kl=kl,
+        q_rows=tuple(P.q_rows),
+        nS=nS,
+        W=np.ascontiguousarray(W),
+        idx=idx,
+        full_layout=full_layout,
+        WK=WK,
+        WF=WF,
+        B=B,
+        T=T,
+        UT=UT,
+        picks=picks,
+        k=k,
+        modal_scale=cC,
+    )
+
+
+def _dgbmv(kl: int, band_t: np.ndarray, x: np.ndarray, y: np.ndarray) -> None:
+    """``y = A x`` for a compact band (2kl+1 rows, transposed view) — in place."""
+    m = band_t.shape[1]
+    if m > 2 * kl:
+        blas.dgbmv(m, m, kl, kl, 1.0, band_t, x, y=y, overwrite_y=1)
+    else:  # the BLAS wrapper insists on n >= kl + ku + 1
+        full = np.zeros((m, 3 * kl + 1))
+        full[:, kl:] = band_t.T
+        y[:] = bd.to_dense(full) @ x
+
+
+class StepKernel:
+    """Buffers and the step arithmetic of one :class:`FoldedScheme`.
+
+    Buffers: two ``(4 + k, n)`` arrays used alternately; rows ``0..3`` hold
+    ``(d_{n+1}, d_n, ḋ_n, d̈_n)`` and the ``k`` rows after them the vectors
+    ``z`` that multiply the constant block band (``x_M``, then one copy of
+    ``x_C`` per block).
+
+    Parameters
+    ----------
+    folded : FoldedScheme
+    modal : (U, D) or None
+        Modal damping ``U diag(D) Uᵀ`` on the problem's layout, added to the
+        banded solve by the Woodbury identity.
+    """
+
+    def __init__(self, folded: FoldedScheme, modal=None) -> None:
+        f = folded
+        self.f = f
+        n, kl, k = f.n, f.kl, f.k
+        self.h, self.af, self.kl = f.h, f.alpha_f, kl
+        self.kn = k * n
+        self.nS, self.W, self.idx, self.full_layout = f.nS, f.W, f.idx, f.full_layout
+        self.Bt = f.B.T
+        self.UT, self.T = f.UT, f.T
+        self.pick = operator.itemgetter(*f.picks)
+        nr = len(f.q_rows)
+        self.nr = nr
+        self.R = np.zeros((nr + k + (1 if f.alpha_f else 0), n))
+        self.R[:nr] = f.WF
+        self.Y = self.R[nr : nr + k].reshape(-1)
+        ld = bd.ldab(kl)
+        self.S = np.zeros((n, ld))
+        self.Sflat = self.S.reshape(-1)
+        self.St = self.S.T
+        if f.alpha_f:
+            self.WK = f.WK
+            self.idxc = (f.idx // ld) * (2 * kl + 1) + f.idx % ld - kl
+            self.Kc = np.zeros((n, 2 * kl + 1))
+            self.Kcflat = self.Kc.reshape(-1)
+            self.Kct = self.Kc.T
+        self.buf = [np.zeros((4 + k, n)), np.zeros((4 + k, n))]
+        # Per buffer: z (flat), rhs / d_{n+1}, (d_{n+1}, d_n, ḋ_n, d̈_n), the other
+        # buffer's rows 1: (where the step writes), d_n, x_C.
+        self._views = [
+            (Z[4:].reshape(-1), Z[0], Z[:4], other[1:], Z[1], Z[5] if k > 1 else Z[4])
+            for Z, other in ((self.buf[0], self.buf[1]), (self.buf[1], self.buf[0]))
+        ]
+        self._which = 0
+        self._current = [self.buf[0][1:4], self.buf[1][1:4]]
+        self.lu = None
+        self.piv = None
+        self.q_prev = None
+        self.modal = None
+        self.factorizations = 0
+        if modal is not None:
+            Um, D = modal
+            self.modal = (Um, D, f.modal_scale * D)
+
+    def set_state(self, d, v, a) -> None:
+        """Load ``(d, ḋ, d̈)`` as the state the next step starts from."""
+        Z = self.buf[self._which]
+        Z[1], Z[2], Z[3] = d, v, a
+        np.dot(self.T, Z[1:4], out=Z[4:])
+
+    @property
+    def current(self) -> np.ndarray:
+        """``(3, n)`` view of ``(d, ḋ, d̈)`` at the last completed step."""
+        return self._current[self._which]
+
+    @property
+    def previous(self) -> np.ndarray:
+        """``(3, n)`` view of ``(d, ḋ, d̈)`` one step before :attr:`current`."""
+        return self._current[self._which ^ 1]
+
+    @property
+    def tip_value(self) -> float:
+        """Last entry of the current ``d`` (a non-finite value spreads to every DOF)."""
+        return self.buf[self._which][1, -1]
+
+    def advance(self, q: list[float], extra_load) -> int:
+        """One step with the motion scalars ``q`` at ``t*``; returns LAPACK's info."""
+        z, rhs, Zin, Zout, d_n, x_C = self._views[self._which]
+        kl = self.kl
+        if self.af:
+            qa = np.array(self.pick(q) + (-self.af,))
+        else:
+            qa = np.array(self.pick(q))
+        blas.dgbmv(self.kn, self.kn, kl, kl, 1.0, self.Bt, z, y=self.Y, overwrite_y=1)
+        if self.af:
+            self.Kcflat[:] = 0.0
+            self.Kcflat[self.idxc] = qa[: self.nr] @ self.WK
+            _dgbmv(kl, self.Kct, d_n, self.R[-1])
+        np.dot(qa, self.R, out=rhs)
+        if extra_load is not None:
+            rhs += extra_load
+        if self.modal is not None:
+            Um, D, _ = self.modal
+            rhs -= Um @ (D * (x_C @ Um))
+        if q != self.q_prev:
+            if self.full_layout:
+                np.dot(qa[: self.nS], self.W, out=self.Sflat)
+            else:
+                self.Sflat[:] = 0.0
+                self.Sflat[self.idx] = qa[: self.nS] @ self.W
+            lu, piv, _, info = lapack.dgbsv(kl, kl, self.St, rhs, overwrite_ab=1, overwrite_b=1)
+            if info != 0:
+                return info
+            self.lu, self.piv, self.q_prev = lu, piv, q
+            self.factorizations += 1
+            if self.modal is not None:
+                self._woodbury_refresh()
+        else:
+            lapack.dgbtrs(self.lu, kl, kl, rhs, self.piv, overwrite_b=1)
+        if self.modal is not None:
+            self._woodbury_apply(rhs)
+        np.dot(self.UT, Zin, out=Zout)
+        self._which ^= 1
+        return 0
+
+    def _woodbury_refresh(self) -> None:
+        Um, _, E = self.modal
+        Zm, info = lapack.dgbtrs(self.lu, self.kl, self.kl, Um, self.piv)
+        cap = np.eye(E.size) + (Um.T @ Zm) * E[None, :]
+        self._Zm = Zm * E[None, :]
+        self._cap = np.linalg.inv(cap)
+
+    def _woodbury_apply(self, x: np.ndarray) -> None:
+        Um = self.modal[0]
+        x -= self._Zm @ (self._cap @ (Um.T @ x))
+
+
+def frozen_stiffness(problem: Problem, motion_induced: float = 1.0):
+    """``(nK, Kflat)``: ``K`` with α left out is ``q[:nK] @ Kflat`` (full band layout).
+
+    For the stability monitor's Cholesky test of the frozen-state stiffness.
+    """
+    flat = problem.comps.reshape(problem.comps.shape[0], -1)
+    idx = np.flatnonzero(np.any(flat != 0.0, axis=0))
+    Kf = stiffness_map(motion_induced).T @ flat[:, idx]
+    Kf[4:7] = 0.0
+    nK = int(np.flatnonzero(np.any(Kf != 0.0, axis=1))[-1]) + 1
+    out = np.zeros((nK, flat.shape[1]))
+    out[:, idx] = Kf[:nK]
+    return nK, out
+
+
+def initial_acceleration(model, state, d, v, damping, load, modal) -> np.ndarray:
+    """``d̈(0) = M⁻¹ (F − K d − C ḋ − C_damping ḋ)`` on the full model."""
+    sys_ = model.system(state)
+    rhs = sys_.F - sys_.K @ d - sys_.C @ v
+    if load is not None:
+        rhs = rhs + load
+    if isinstance(damping, RayleighDamping):
+        rhs -= damping.mass * (sys_.M @ v) + damping.stiffness * bd.matvec(
+            model.stiffness_stack[0], v
+        )
+    elif modal is not None:
+        U, D = modal
+        rhs -= U @ (D * (U.T @ v))
+    lu, piv, info = bd.factor(model.mass_band)
+    return bd.solve(lu, piv, rhs)

@@ -1,0 +1,149 @@
+"""The output recorder: which steps are stored, and the arrays they go into.
+
+Outputs are every ``output_every``-th step, or every ``output_dt`` seconds.
+When ``output_dt`` is a whole number of steps the step's own state is
+stored; otherwise the output times fall between steps and the state is
+interpolated from the two steps around them (cubic Hermite for ``d`` from
+``(d, ḋ)`` and for ``ḋ`` from ``(ḋ, d̈)``, linear for ``d̈``). The last
+step (``t_end``) is always stored.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+from .. import _checks
+
+#: Fraction of the machine's memory that one run's outputs may take.
+MEMORY_SHARE = 0.5
+
+
+def _memory_bytes() -> float:
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (AttributeError, ValueError, OSError):  # pragma: no cover - not POSIX
+        return 8.0 * 2**30
+
+
+def output_plan(t_end: float, dt: float, n_steps: int, output_every, output_dt):
+    """``(every, times)``: store every ``every``-th step, or at the ``times`` (s).
+
+    Exactly one of them is not None. Raises ValueError naming the parameter.
+    """
+    if output_dt is not None:
+        if output_every not in (None, 1):
+            raise ValueError("give output_every or output_dt, not both")
+        out_dt = _checks.positive("output_dt", output_dt)
+        ratio = out_dt / dt
+        k = round(ratio)
+        if k >= 1 and abs(ratio - k) <= 1e-9 * ratio:
+            return k, None
+        if out_dt < dt:
+            raise ValueError(
+                f"output_dt ({out_dt:g} s) must be >= dt ({dt:g} s): outputs are taken from "
+                "the steps"
+            )
+        count = math.floor(t_end / out_dt * (1 + 1e-12))
+        times = out_dt * np.arange(count + 1)
+        if t_end - times[-1] > 1e-9 * dt:
+            times = np.append(times, t_end)
+        else:
+            times[-1] = min(times[-1], t_end)
+        return None, times
+    every = 1 if output_every is None else output_every
+    if isinstance(every, bool) or not isinstance(every, int | np.integer):
+        raise ValueError(f"output_every must be a positive integer, got {every!r}")
+    if every < 1:
+        raise ValueError(f"output_every must be >= 1, got {every}")
+    return int(every), None
+
+
+class Recorder:
+    """Stores the outputs of a run: times, ``(d, ḋ, d̈)`` on the run's layout, kinematics.
+
+    Parameters
+    ----------
+    n : int
+        Unknowns per state (the run's layout).
+    n_steps : int
+        Steps of the run.
+    every : int or None
+        Store every ``every``-th step (and the last), or
+    times : array or None
+        store at these times (s), interpolating between steps.
+    """
+
+    def __init__(self, n: int, n_steps: int, every: int | None, times) -> None:
+        self.every = every
+        self.times_wanted = times
+        if times is not None:
+            size = times.size
+        else:
+            size = 1 + n_steps // every + (1 if n_steps % every else 0)
+        need = size * (3 * n + 15) * 8.0
+        if need > MEMORY_SHARE * _memory_bytes():
+            raise ValueError(
+                f"the run would store {size} outputs ({need / 2**30:.3g} GiB), more than "
+                f"{MEMORY_SHARE:.0%} of this machine's memory: raise output_every or "
+                "output_dt, or shorten t_end"
+            )
+        self.t = np.empty(size)
+        self.states = np.empty((size, 3, n))
+        self.kin = np.empty((size, 15))
+        self.count = 0
+        self._next = 0  # index into times_wanted
+
+    def record(self, t: float, state: np.ndarray, kin) -> None:
+        """Store one output (``state`` the ``(3, n)`` view of ``(d, ḋ, d̈)``)."""
+        j = self.count
+        self.t[j] = t
+        self.states[j] = state
+        self.kin[j] = kin[0] + kin[1] + kin[2] + kin[3] + kin[4]
+        self.count = j + 1
+        if self.times_wanted is not None:
+            self._next += 1
+
+    def after_step(self, k: int, n_steps: int, t0: float, t1: float, integ, kinematics) -> None:
+        """Store whatever outputs step ``k`` (from ``t0`` to ``t1``) completes."""
+        if self.times_wanted is None:
+            if k % self.every == 0 or k == n_steps:
+                kin = integ.kinematics if integ.af == 0.0 else kinematics(t1)
+                self.record(t1, integ.state, kin)
+            return
+        wanted = self.times_wanted
+        h = t1 - t0
+        while self._next < wanted.size and wanted[self._next] <= t1 + 1e-9 * h:
+            tk = float(wanted[self._next])
+            if abs(tk - t1) <= 1e-9 * h:
+                kin = integ.kinematics if integ.af == 0.0 else kinematics(t1)
+                self.record(t1, integ.state, kin)
+            else:
+                self.record(
+                    tk, _interpolate(integ.previous, integ.state, t0, t1, tk), kinematics(tk)
+                )
+
+    def trim(self) -> int:
+        """Number of outputs kept: all recorded, or the finite prefix."""
+        j = self.count
+        finite = np.isfinite(self.states[:j]).all(axis=(1, 2))
+        if not finite.all():
+            j = int(np.argmin(finite))
+        return j
+
+
+def _interpolate(a: np.ndarray, b: np.ndarray, t0: float, t1: float, t: float) -> np.ndarray:
+    """State at ``t`` in ``[t0, t1]`` from the states ``a`` at ``t0`` and ``b`` at ``t1``."""
+    h = t1 - t0
+    s = (t - t0) / h
+    h00 = 2 * s**3 - 3 * s**2 + 1
+    h10 = s**3 - 2 * s**2 + s
+    h01 = -2 * s**3 + 3 * s**2
+    h11 = s**3 - s**2
+    out = np.empty_like(a)
+    out[0] = h00 * a[0] + h10 * h * a[1] + h01 * b[0] + h11 * h * b[1]
+    out[1] = h00 * a[1] + h10 * h * a[2] + h01 * b[1] + h11 * h * b[2]
+    out[2] = (1 - s) * a[2] + s * b[2]
+    return out
