@@ -61,6 +61,57 @@ class System:
     F: np.ndarray
 
 
+@dataclass(frozen=True)
+class Load:
+    """An applied load with the root node's share: ``free`` (n_dof,) and ``root`` (5,).
+
+    The consistent load vector of a load on the first element also has a
+    share on the clamped root DOFs ``(s, v, θ_v, w, θ_w)`` of node 0, which the
+    free-DOF model drops but the support reaction needs
+    (:func:`flexlink.root_wrench`). Build one with ``model.tip_load(...,
+    root=True)`` or ``model.distributed_load(..., root=True)``; loads add
+    (``a + b``) and scale (``2.0 * a``). A ``Load`` converts to its free
+    vector (``np.asarray(load)``), so it goes wherever a free load vector does
+    (``model.static(load=...)``, ``simulate(load=...)``).
+    """
+
+    free: np.ndarray
+    root: np.ndarray
+
+    def __post_init__(self) -> None:
+        free = np.array(self.free, dtype=float)
+        root = np.array(self.root, dtype=float)
+        if free.ndim != 1 or not np.all(np.isfinite(free)):
+            raise ValueError(f"Load.free must be a finite 1-D vector, got shape {free.shape}")
+        if root.shape != (DOFS_PER_NODE,) or not np.all(np.isfinite(root)):
+            raise ValueError(
+                f"Load.root must be a finite vector of the {DOFS_PER_NODE} root DOFs, "
+                f"got shape {root.shape}"
+            )
+        for name, v in (("free", free), ("root", root)):
+            v.setflags(write=False)
+            object.__setattr__(self, name, v)
+
+    def __array__(self, dtype=None, copy=None) -> np.ndarray:
+        return np.array(self.free, dtype=dtype)
+
+    def __add__(self, other: Load) -> Load:
+        if not isinstance(other, Load):
+            return NotImplemented
+        if other.free.shape != self.free.shape:
+            raise ValueError(
+                f"loads of different models cannot be added ({self.free.size} and "
+                f"{other.free.size} free DOFs)"
+            )
+        return Load(free=self.free + other.free, root=self.root + other.root)
+
+    def __mul__(self, factor: float) -> Load:
+        c = _checks.finite("factor", factor)
+        return Load(free=c * self.free, root=c * self.root)
+
+    __rmul__ = __mul__
+
+
 #: Number of motion scalars; see :func:`motion_scalars`.
 N_Q = 16
 #: Names of the motion scalars ``q``, in order.
@@ -308,25 +359,34 @@ class BeamModel:
         return bd.solve(lu, piv, F)
 
     # ------------------------------------------------------------------ loads
-    def tip_load(self, s: float = 0.0, v: float = 0.0, w: float = 0.0) -> np.ndarray:
-        """Nodal load vector of a tip force with components ``(s, v, w)`` in N."""
+    def tip_load(
+        self, s: float = 0.0, v: float = 0.0, w: float = 0.0, *, root: bool = False
+    ) -> np.ndarray | Load:
+        """Nodal load vector of a tip force with components ``(s, v, w)`` in N.
+
+        With ``root=True`` a :class:`Load` (its root share is zero: the tip
+        is never the root node).
+        """
         F = np.zeros(self.n_dof)
         for name, value in (("s", s), ("v", v), ("w", w)):
             F[self.dofs.tip(name)] += _checks.finite(name, value)
-        return F
+        return Load(free=F, root=np.zeros(DOFS_PER_NODE)) if root else F
 
-    def distributed_load(self, s=0.0, v=0.0, w=0.0) -> np.ndarray:
+    def distributed_load(self, s=0.0, v=0.0, w=0.0, *, root: bool = False) -> np.ndarray | Load:
         """Consistent load vector of distributed forces per length (N/m).
 
         Each of ``s``, ``v``, ``w`` is a constant or a callable ``p(x)`` of the
-        span position (m), integrated with the shape functions.
+        span position (m), integrated with the shape functions. With
+        ``root=True`` a :class:`Load` that also keeps the share of the first
+        element on the clamped root DOFs (for :func:`flexlink.root_wrench`).
         """
         x, W, sh = quadrature(self.beam)
         total = np.zeros_like(sh.s[:, 0, :])
         for name, p in (("s", s), ("v", v), ("w", w)):
             values = _load_values(name, p, x)
             total += np.einsum("eq,eqi->ei", W * values, getattr(sh, name))
-        return self._assembler.vector(total)
+        F = self._assembler.vector(total)
+        return Load(free=F, root=total[0, :DOFS_PER_NODE]) if root else F
 
     # ------------------------------------------------------------------ fields
     def interpolate(self, d, name: str, x) -> np.ndarray:
