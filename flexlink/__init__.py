@@ -13,12 +13,14 @@ the package is organised by layer, imports pointing down only:
    ``meshcat``, lazily.
 """
 
+from .analysis.energies import Energies, energies
 from .analysis.modal import Modes, modes
+from .analysis.reactions import Wrench, root_wrench
 from .analysis.stress import Stresses, stresses
 from .beam import Beam, Material, Section, SpanProperties
 from .fe import banded as banded  # noqa: F401 (fl.banded, public)
 from .fe.elements import EulerBernoulli, Theory, Timoshenko
-from .fe.model import BeamModel, System
+from .fe.model import BeamModel, Load, System
 from .motion import (
     AxisRotation,
     ConstantRotation,
@@ -32,7 +34,7 @@ from .motion import (
 from .state import SupportState
 from .transient.damping import ModalDamping, RayleighDamping
 from .transient.integrator import InstabilityWarning, simulate
-from .transient.response import Energies, Response, SimulationError
+from .transient.response import Response, SimulationError
 from .transient.schemes import HHT, GeneralizedAlpha, Newmark, Scheme
 
 __all__ = [
@@ -69,5 +71,9 @@ __all__ = [
     "Theory",
     "Timoshenko",
     "stresses",
+    "Load",
+    "Wrench",
+    "energies",
+    "root_wrench",
 ]
 __version__ = "0.1.0"

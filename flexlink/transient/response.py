@@ -9,17 +9,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.energies import Energies
+from ..analysis.energies import energies as _energies
+from ..analysis.reactions import root_wrench
 from ..analysis.stress import Stresses, stresses
 from ..beam import _PROPERTY_NAMES, Beam, SpanProperties
-from ..fe import banded as bd
-from ..fe.model import (
-    BeamModel,
-    components,
-    gyro_map,
-    load_map,
-    motion_scalars,
-    stiffness_map,
-)
+from ..fe.model import BeamModel
+from .damping import RayleighDamping
 
 
 class SimulationError(RuntimeError):
@@ -28,29 +24,6 @@ class SimulationError(RuntimeError):
     def __init__(self, message: str, response: Response) -> None:
         super().__init__(message)
         self.response = response
-
-
-@dataclass(frozen=True)
-class Energies:
-    """Quadratic energies of the deformation at the output times, J, each shape (m,).
-
-    ``kinetic = ½ḋᵀMḋ`` (relative to the moving frame), ``strain = ½dᵀK_e d``,
-    ``motion = ½dᵀ(K − K_e)d`` (centrifugal and motion-induced stiffness, α left
-    out: its part is skew), ``load = −F(t)ᵀd`` (potential of the rigid-motion
-    and gravity loads; applied loads are not included). ``total`` is their
-    sum, the invariant of the linear gyroscopic system under a constant
-    support state.
-    """
-
-    kinetic: np.ndarray
-    strain: np.ndarray
-    motion: np.ndarray
-    load: np.ndarray
-
-    @property
-    def total(self) -> np.ndarray:
-        """``kinetic + strain + motion + load``, J."""
-        return self.kinetic + self.strain + self.motion + self.load
 
 
 @dataclass(frozen=True)
@@ -153,69 +126,36 @@ class Response:
         return stresses(self.model, d, x, r_v=r_v, r_w=r_w)
 
     # -------------------------------------------------------------- energies
-    def _scalars(self) -> np.ndarray:
-        return np.array([motion_scalars(k) for k in self.kinematics])
-
     def energies(self) -> Energies:
         """Kinetic, strain and motion energies at the output times (see :class:`Energies`)."""
-        m = self.model
-        q = self._scalars()
-        load = -np.einsum("ti,ti->t", (q @ load_map().T) @ m.load_stack, self.d)
-        q[:, 4:7] = 0.0  # α terms are skew: no energy
-        on = 1.0 if m.motion_induced_stiffness else 0.0
-        coef = q @ stiffness_map(on).T  # (m, 13)
-        comps = components(m)
-        quad = np.empty((self.t.size, 13))
-        for c in range(13):
-            if c in (2, 3, 4):  # skew G: zero quadratic form
-                quad[:, c] = 0.0
-                continue
-            A = bd.to_sparse(comps[c])
-            vec = self.d_dot if c == 0 else self.d
-            quad[:, c] = 0.5 * np.einsum("ij,ij->i", (A @ vec.T).T, vec)
-        kinetic = quad[:, 0]
-        strain = quad[:, 1]
-        motion = np.einsum("ij,ij->i", coef[:, 2:], quad[:, 2:])
-        return Energies(kinetic=kinetic, strain=strain, motion=motion, load=load)
+        return _energies(self.model, self.kinematics, self.d, self.d_dot)
 
     # ------------------------------------------------------------- reactions
     def root_loads(self) -> tuple[np.ndarray, np.ndarray]:
         """Force and moment the beam exerts on its support at O, in ``b``, shapes (m, 3).
 
-        From the clamped rows of the semi-discrete equations: the inertia of
-        the deformation, the gyroscopic, elastic and motion-induced forces,
-        and the rigid-motion loads. Rayleigh damping is included; modal
-        damping and applied loads (``simulate(load=...)``) are not, because
-        their share on the root node is not part of the free-DOF model.
+        :func:`flexlink.root_wrench` of the history: the inertia of the
+        deformation, the gyroscopic, elastic and motion-induced forces, and
+        the rigid-motion loads. Rayleigh damping is included; modal damping
+        is not (it has no root rows), nor the root-node share of applied
+        loads (``simulate(load=...)``), which the response does not keep:
+        call ``fl.root_wrench(resp.model, resp.kinematics, resp.d, resp.d_dot,
+        resp.d_ddot, load=model.distributed_load(..., root=True))`` for it.
         """
-        m = self.model
         if self.info.get("applied_load"):
             warnings.warn(
                 "root_loads leaves out the applied loads' share on the root node "
-                "(simulate(load=...)); add it for distributed loads near the root",
+                "(simulate(load=...)); pass them as a fl.Load to fl.root_wrench for it",
                 stacklevel=2,
             )
-        q = self._scalars()
-        on = 1.0 if m.motion_induced_stiffness else 0.0
-        Kc = q @ stiffness_map(on).T  # (m, 13)
-        Cc = q @ gyro_map().T
-        Fc = q @ load_map().T  # (m, 6)
-        blocks, loads = m.root_blocks, m.root_loads
-        node1 = [m.dofs.index(name, 1) for name in m.dofs.names]
-        d, v, a = self.d[:, node1], self.d_dot[:, node1], self.d_ddot[:, node1]
-        Kd = np.einsum("tc,cij,tj->ti", Kc, blocks, d)
-        Cv = np.einsum("tc,cij,tj->ti", Cc, blocks, v)
-        Ma = np.einsum("ij,tj->ti", blocks[0], a)
         damp = self.info.get("damping", {})
+        damping = None
         if damp.get("type") == "rayleigh":
-            Cv = Cv + damp["mass"] * np.einsum("ij,tj->ti", blocks[0], v)
-            Cv = Cv + damp["stiffness"] * np.einsum("ij,tj->ti", blocks[1], v)
-        R = Ma + Cv + Kd - Fc @ loads  # generalised force of the support on the beam
-        s, v_, rot_v, w, rot_w = (m.dofs.local(name) for name in m.dofs.names)
-        force = -R[:, [s, v_, w]]
-        # θ_v (ψ_v) is a rotation about z; θ_w (ψ_w) = w' is minus a rotation about y.
-        moment = np.column_stack([np.zeros(len(R)), R[:, rot_w], -R[:, rot_v]])
-        return force, moment
+            damping = RayleighDamping(mass=damp["mass"], stiffness=damp["stiffness"])
+        w = root_wrench(
+            self.model, self.kinematics, self.d, self.d_dot, self.d_ddot, damping=damping
+        )
+        return w.force, w.moment
 
     # ---------------------------------------------------------------- saving
     def save(self, path) -> Path:
