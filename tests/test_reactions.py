@@ -282,6 +282,6 @@ def test_bad_input_names_the_parameter():
     with pytest.raises(ValueError, match="load must be a Load of this model"):
         fl.root_wrench(model, rest, z, load=other.tip_load(v=1.0, root=True))
     with pytest.raises(ValueError, match="Load.root"):
-        fl.Load(free=z, root=np.zeros(3))
+        fl.root_wrench(model, rest, z, load=fl.Load(free=z, root=np.zeros(3)))
     with pytest.raises(ValueError, match="different models"):
         model.tip_load(v=1.0, root=True) + other.tip_load(v=1.0, root=True)

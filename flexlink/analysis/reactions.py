@@ -21,7 +21,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..fe.dofs import DOFS_PER_NODE
 from ..fe.model import BeamModel, Load, gyro_map, load_map, stiffness_map
 from ..state import SupportState
 
@@ -167,8 +166,8 @@ def root_wrench(
 
     def at_node1(name):
         if name not in rows:
-            return np.zeros((m, DOFS_PER_NODE))
-        return np.broadcast_to(rows[name][:, node1], (m, DOFS_PER_NODE))
+            return np.zeros((m, model.dofs.per_node))
+        return np.broadcast_to(rows[name][:, node1], (m, model.dofs.per_node))
 
     d1, v1, a1 = at_node1("d"), at_node1("d_dot"), at_node1("d_ddot")
     R = (
@@ -214,12 +213,13 @@ def dof_rows(name: str, value, n: int) -> tuple[np.ndarray, bool]:
 
 def _root_load(model: BeamModel, load) -> np.ndarray:
     if load is None:
-        return np.zeros(DOFS_PER_NODE)
+        return np.zeros(model.dofs.per_node)
     if isinstance(load, Load):
-        if load.free.shape != (model.n_dof,):
+        if load.free.shape != (model.n_dof,) or load.root.shape != (model.dofs.per_node,):
             raise ValueError(
-                f"load must be a Load of this model ({model.n_dof} free DOFs), got one "
-                f"with {load.free.size}"
+                f"load must be a Load of this model ({model.n_dof} free DOFs, "
+                f"{model.dofs.per_node} root DOFs), got one with {load.free.size} and "
+                f"{load.root.size} (Load.root)"
             )
         return load.root
     F, one = dof_rows("load", load, model.n_dof)
@@ -234,7 +234,7 @@ def _root_load(model: BeamModel, load) -> np.ndarray:
             "model.tip_load(..., root=True) (a fl.Load) for the exact wrench",
             stacklevel=3,
         )
-    return np.zeros(DOFS_PER_NODE)
+    return np.zeros(model.dofs.per_node)
 
 
 def _rayleigh(damping) -> tuple[float, float]:

@@ -83,10 +83,9 @@ class Load:
         root = np.array(self.root, dtype=float)
         if free.ndim != 1 or not np.all(np.isfinite(free)):
             raise ValueError(f"Load.free must be a finite 1-D vector, got shape {free.shape}")
-        if root.shape != (DOFS_PER_NODE,) or not np.all(np.isfinite(root)):
+        if root.ndim != 1 or not np.all(np.isfinite(root)):
             raise ValueError(
-                f"Load.root must be a finite vector of the {DOFS_PER_NODE} root DOFs, "
-                f"got shape {root.shape}"
+                f"Load.root must be a finite vector of the root node's DOFs, got shape {root.shape}"
             )
         for name, v in (("free", free), ("root", root)):
             v.setflags(write=False)
@@ -436,7 +435,7 @@ class BeamModel:
         F = np.zeros(self.n_dof)
         for name, value in (("s", s), ("v", v), ("w", w)):
             F[self.dofs.tip(name)] += _checks.finite(name, value)
-        return Load(free=F, root=np.zeros(DOFS_PER_NODE)) if root else F
+        return Load(free=F, root=np.zeros(self.dofs.per_node)) if root else F
 
     def distributed_load(self, s=0.0, v=0.0, w=0.0, *, root: bool = False) -> np.ndarray | Load:
         """Consistent load vector of distributed forces per length (N/m).
@@ -452,7 +451,7 @@ class BeamModel:
             values = _load_values(name, p, x)
             total += np.einsum("eq,eqi->ei", W * values, getattr(sh, name))
         F = self._assembler.vector(total)
-        return Load(free=F, root=total[0, :DOFS_PER_NODE]) if root else F
+        return Load(free=F, root=total[0, : self.dofs.per_node]) if root else F
 
     # ------------------------------------------------------------------ fields
     def interpolate(self, d, name: str, x) -> np.ndarray:
