@@ -15,7 +15,6 @@ Writes ``kane_spinup.png`` (tip deflection and tip stretch, both models).
 from __future__ import annotations
 
 import argparse
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -47,7 +46,7 @@ def compute(
 ) -> dict:
     """Both models for each final speed: ``{Ωs: {"stretch": ..., "conventional": ...}}``.
 
-    Each entry also carries the instability warning text (``None`` when stable).
+    Each entry also carries the first instability event (``None`` when stable).
     """
     out = {}
     models = {
@@ -58,10 +57,9 @@ def compute(
         motion = fl.SpinUp(axis=[0, 0, 1], omega_final=Ws, ramp_time=RAMP)
         out[Ws] = {}
         for name, model in models.items():
-            with warnings.catch_warnings():  # the response keeps the warning's text
-                warnings.simplefilter("ignore", fl.InstabilityWarning)
-                resp = fl.simulate(model, motion, t_end=t_end, dt=dt)
-            out[Ws][name] = {"response": resp, "warning": next(iter(resp.warnings), None)}
+            # the response records the instability as an event; no warning needed
+            resp = fl.simulate(model, motion, t_end=t_end, dt=dt, on_instability="ignore")
+            out[Ws][name] = {"response": resp, "event": next(iter(resp.events), None)}
     return out
 
 
@@ -84,7 +82,7 @@ def plot(result: dict, path: Path) -> None:
         ax.set_ylim(-lim, lim)
         ax.set_title(f"Ωs = {Ws:g} rad/s")
         ax.set_ylabel("tip deflection v (m)")
-        if result[Ws]["conventional"]["warning"]:
+        if result[Ws]["conventional"]["event"]:
             ax.text(
                 0.03,
                 0.92,
@@ -118,16 +116,16 @@ def main() -> None:
         st = r["stretch"]["response"]
         conv = r["conventional"]
         state = (
-            "diverges: " + conv["warning"].split(":")[0]
-            if conv["warning"]
+            f"unstable from t = {conv['event'].time:.4g} s, |ω| = {conv['event'].speed:.4g} rad/s"
+            if conv["event"]
             else f"stable, tip v {conv['response'].tip('v')[-1]:.3g} m"
         )
         print(
             f"{Ws:6g} {st.tip('v').min():14.4f} {st.tip('v')[-1]:14.4f} "
             f"{1e3 * st.tip('s')[-1]:11.4f}  {state}"
         )
-        if r["stretch"]["warning"]:
-            print("  stretch model warning:", r["stretch"]["warning"])
+        if r["stretch"]["event"]:
+            print("  stretch model:", r["stretch"]["event"].message)
     args.out.mkdir(parents=True, exist_ok=True)
     png = args.out / "kane_spinup.png"
     plot(result, png)

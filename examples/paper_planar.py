@@ -23,7 +23,6 @@ from __future__ import annotations
 import argparse
 import math
 import textwrap
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -56,15 +55,14 @@ def planar_model(alpha: float, theory: str, n_elements: int = 100) -> fl.BeamMod
 
 
 def compute(alpha: float, n_elements: int = 100, dt: float = 0.01, t_end: float = 50.0) -> dict:
-    """Both theories for one α: responses, and the instability warning if any."""
+    """Both theories for one α: responses, and the first instability event if any."""
     motion = fl.SpinUpDown.paper(time_scale=1.0, hub_radius=DELTA)
     out = {}
     for theory in ("euler-bernoulli", "timoshenko"):
         model = planar_model(alpha, theory, n_elements)
-        with warnings.catch_warnings():  # the response keeps the warning's text
-            warnings.simplefilter("ignore", fl.InstabilityWarning)
-            resp = fl.simulate(model, motion, t_end=t_end, dt=dt)
-        out[theory] = {"response": resp, "warning": next(iter(resp.warnings), None)}
+        # the response records the instability as an event; no warning needed
+        resp = fl.simulate(model, motion, t_end=t_end, dt=dt, on_instability="ignore")
+        out[theory] = {"response": resp, "event": next(iter(resp.events), None)}
     return out
 
 
@@ -73,12 +71,6 @@ def root_stresses(resp: fl.Response) -> tuple[np.ndarray, np.ndarray]:
     st = resp.stress(x=[0.0], r_v=R_STAR, r_w=0.0)
     E = resp.model.beam.properties.E[0]
     return st.axial[:, 0] / E, st.bending_v[:, 0] / E
-
-
-def warned_time(message: str | None) -> float:
-    if not message:
-        return math.inf
-    return float(message.split("t = ")[1].split(" s")[0])
 
 
 def plot(thin: dict, thick: dict, path: Path) -> None:
@@ -95,7 +87,8 @@ def plot(thin: dict, thick: dict, path: Path) -> None:
         axes[0, 1].plot(r.t, r.tip("s"), style, label=theory)
         axes[0, 2].plot(r.t, bending, style, label=f"bending, {theory}")
         axes[0, 2].plot(r.t, axial, style, label=f"axial, {theory}")
-        t_bad = warned_time(thick[theory]["warning"])
+        event = thick[theory]["event"]
+        t_bad = event.time if event else math.inf
         k = thick[theory]["response"].t <= t_bad
         rt = thick[theory]["response"]
         axes[1, 0].plot(rt.t[k], rt.tip("v")[k], style, label=theory)
@@ -110,7 +103,8 @@ def plot(thin: dict, thick: dict, path: Path) -> None:
         ax.legend(fontsize=7)
     ax = axes[1, 2]
     ax.axis("off")
-    msg = thick["euler-bernoulli"]["warning"] or "no instability reported"
+    event = thick["euler-bernoulli"]["event"]
+    msg = event.message if event else "no instability reported"
     ax.text(0, 0.5, "thick beam:\n" + "\n".join(textwrap.wrap(msg, 48)), fontsize=8, va="center")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -136,8 +130,8 @@ def main() -> None:
     )
     print(f"  EB vs Timoshenko: tip deflection differs by {gap:.2%}, stretch by {gap_s:.2%}")
     for name in ("euler-bernoulli", "timoshenko"):
-        if thin[name]["warning"]:
-            print(f"  {name}: {thin[name]['warning']}")
+        if thin[name]["event"]:
+            print(f"  {name}: {thin[name]['event'].message}")
     ax_e, be_e = root_stresses(eb)
     ax_t, be_t = root_stresses(tb)
     print(
@@ -150,7 +144,8 @@ def main() -> None:
     )
     thick = compute(8.0, **size)
     for name in ("euler-bernoulli", "timoshenko"):
-        print(f"  {name}: {thick[name]['warning'] or 'no instability reported'}")
+        event = thick[name]["event"]
+        print(f"  {name}: {event.message if event else 'no instability reported'}")
     args.out.mkdir(parents=True, exist_ok=True)
     png = args.out / "paper_planar.png"
     plot(thin, thick, png)

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -45,10 +44,11 @@ def compute(case: str, n_elements: int = 20, dt: float = 1e-3, t_end: float = 20
     motion = fl.SpinUp(axis=AXIS, omega_final=CASES[case]["omega"], ramp_time=RAMP)
     out = {}
     for theory in ("euler-bernoulli", "timoshenko"):
-        with warnings.catch_warnings():  # the response keeps the warning's text
-            warnings.simplefilter("ignore", fl.InstabilityWarning)
-            resp = fl.simulate(model(case, theory, n_elements), motion, t_end=t_end, dt=dt)
-        out[theory] = {"response": resp, "warning": next(iter(resp.warnings), None)}
+        # the response records the instability as an event; no warning needed
+        resp = fl.simulate(
+            model(case, theory, n_elements), motion, t_end=t_end, dt=dt, on_instability="ignore"
+        )
+        out[theory] = {"response": resp, "event": next(iter(resp.events), None)}
     return out
 
 
@@ -118,8 +118,8 @@ def main() -> None:
             f"stretch x{tb['s'] / eb['s']:.4f}"
         )
         for theory in rows:
-            if results[case][theory]["warning"]:
-                print(f"  {theory}: {results[case][theory]['warning']}")
+            if results[case][theory]["event"]:
+                print(f"  {theory}: {results[case][theory]['event'].message}")
     args.out.mkdir(parents=True, exist_ok=True)
     png = args.out / "paper_spatial.png"
     plot(results, png)

@@ -41,7 +41,8 @@ def test_kane_example_stretch_settles_and_conventional_diverges():
     ns = _example("kane_spinup")
     result = ns["compute"](n_elements=8, dt=1e-2, speeds=(6.0,))
     st, conv = result[6.0]["stretch"], result[6.0]["conventional"]
-    assert st["warning"] is None and conv["warning"] is not None
+    assert st["event"] is None and conv["event"] is not None
+    assert conv["event"].kind == "conventional model"
     # Kane et al. (1987), Fig. 5: the tip dips to about −0.57 m and returns near zero
     assert st["response"].tip("v").min() == pytest.approx(-0.574, abs=0.005)
     assert abs(st["response"].tip("v")[-1]) < 0.02
@@ -55,10 +56,9 @@ def test_planar_example_reports_the_thick_beam_divergence():
     # from test_rotating's divergence test); the check runs every 1 % of ω
     w_div = 0.5 * np.pi * np.sqrt(8.0)
     for theory in ("euler-bernoulli", "timoshenko"):
-        msg = thick[theory]["warning"]
-        assert msg is not None
-        speed = float(msg.split("|ω| = ")[1].split(" ")[0])
-        assert speed == pytest.approx(w_div, rel=0.03)
+        event = thick[theory]["event"]
+        assert event is not None and event.kind == "axial divergence"
+        assert event.speed == pytest.approx(w_div, rel=0.03)
 
 
 def test_spatial_example_thick_timoshenko_deflects_a_third_more():

@@ -355,11 +355,14 @@ def test_conventional_model_warns_at_its_first_bending_frequency():
     spin = fl.SpinUp([0, 0, 1], omega_final=6.0, ramp_time=15.0)
     with pytest.warns(fl.InstabilityWarning) as rec:
         resp = fl.simulate(conv, spin, 20.0, 1e-2)
-    assert len(rec) == 1
-    assert "t = " in str(rec[0].message) and "rad/s" in str(rec[0].message)
-    speed = float(str(rec[0].message).split("|ω| = ")[1].split(" ")[0])
+    assert len(rec) == 1 and len(resp.events) == 1
+    event = resp.events[0]
+    assert str(rec[0].message) == event.message and event.kind == "conventional model"
     # the onset is bisected to 1/128 of a 5 % window of ω: named within 0.2 %
-    assert speed == pytest.approx(w1, rel=0.002)
+    assert event.speed == pytest.approx(w1, rel=0.002)
+    # and the time is the SpinUp profile's time of that speed (to the same 0.2 %)
+    assert spin.speed(event.time)[0] == pytest.approx(event.speed, rel=1e-12)
+    assert event.growth_rate > 0
     assert resp.warnings and np.abs(resp.tip("v")[-1]) > 100.0  # it diverged
     # the stretch model at Ωs = 10 is stable all the way: no warning
     with warnings.catch_warnings():
