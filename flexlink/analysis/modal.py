@@ -23,6 +23,7 @@ import numpy as np
 import scipy.sparse.linalg as spla
 from scipy.linalg import blas, lapack
 
+from .._threads import single_threaded
 from ..fe import banded as bd
 from ..fe.dofs import DofMap
 from ..fe.model import BeamModel
@@ -96,6 +97,7 @@ class Modes:
         return part[name] / np.where(total > 0, total, 1.0)
 
 
+@single_threaded
 def modes(
     model: BeamModel,
     state: SupportState | None = None,
