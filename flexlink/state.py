@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -9,11 +10,61 @@ import numpy as np
 from . import _checks
 
 _ZERO = (0.0, 0.0, 0.0)
+_isfinite = math.isfinite
+
+Vec = tuple[float, float, float]
+
+
+def _floats3(name: str, value) -> Vec:
+    """``value`` as a 3-tuple of finite Python floats.
+
+    The fast path takes tuples, lists and shape-(3,) arrays whose entries
+    convert to finite floats; anything else goes through
+    :func:`flexlink._checks.vector3`, which raises the ``ValueError`` that
+    names ``name`` (wrong type, wrong shape, not finite).
+    """
+    tp = type(value)
+    if tp is np.ndarray and value.shape == (3,):
+        value = value.tolist()
+        tp = list
+    if (tp is tuple or tp is list) and len(value) == 3:
+        try:
+            x, y, z = float(value[0]), float(value[1]), float(value[2])
+        except (TypeError, ValueError, OverflowError):
+            pass
+        else:
+            if _isfinite(x) and _isfinite(y) and _isfinite(z):
+                return (x, y, z)
+    v = _checks.vector3(name, value)  # raises with the parameter's name
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
+def hub_kinematics(omega: Vec, alpha: Vec, r: Vec) -> tuple[Vec, Vec]:
+    """``(V_O, Ā_O)`` of a root at offset ``r`` from a point at rest on the rotation axis.
+
+    ``V_O = ω × r`` and ``Ā_O = α × r + ω × (ω × r)`` (``r`` fixed in ``b``),
+    all 3-tuples of floats in ``b`` components. The one formula behind
+    :meth:`SupportState.rotation` and :class:`flexlink.motion.AxisRotation`.
+    """
+    w0, w1, w2 = omega
+    a0, a1, a2 = alpha
+    r0, r1, r2 = r
+    v0, v1, v2 = w1 * r2 - w2 * r1, w2 * r0 - w0 * r2, w0 * r1 - w1 * r0
+    return (
+        (v0, v1, v2),
+        (
+            a1 * r2 - a2 * r1 + w1 * v2 - w2 * v1,
+            a2 * r0 - a0 * r2 + w2 * v0 - w0 * v2,
+            a0 * r1 - a1 * r0 + w0 * v1 - w1 * v0,
+        ),
+    )
 
 
 @dataclass(frozen=True)
 class SupportState:
     """Motion of the root frame ``b`` at one instant, all in ``b`` components (SI).
+
+    The five vectors are stored as read-only float arrays of shape (3,).
 
     Parameters
     ----------
@@ -40,10 +91,23 @@ class SupportState:
     gravity: np.ndarray = field(default=_ZERO)
 
     def __post_init__(self) -> None:
-        for name in ("velocity", "omega", "acceleration", "alpha", "gravity"):
-            v = _checks.vector3(name, getattr(self, name))
-            v.setflags(write=False)
-            object.__setattr__(self, name, v)
+        # One (5, 3) read-only array; the fields are its rows (read-only views).
+        rows = np.array(
+            (
+                _floats3("velocity", self.velocity),
+                _floats3("omega", self.omega),
+                _floats3("acceleration", self.acceleration),
+                _floats3("alpha", self.alpha),
+                _floats3("gravity", self.gravity),
+            )
+        )
+        rows.flags.writeable = False
+        setattr_ = object.__setattr__
+        setattr_(self, "velocity", rows[0])
+        setattr_(self, "omega", rows[1])
+        setattr_(self, "acceleration", rows[2])
+        setattr_(self, "alpha", rows[3])
+        setattr_(self, "gravity", rows[4])
 
     @classmethod
     def from_local_acceleration(
@@ -70,24 +134,20 @@ class SupportState:
 
         The root point O sits at ``r = hub_radius · hub_axis`` from a point
         on the rotation axis that is at rest, so ``V_O = ω × r`` and
-        ``Ā_O = α × r + ω × (ω × r)``. With ``omega = (0, 0, Ω)`` and the
-        default ``hub_axis`` along the beam this is the paper's planar hub
-        (Sec. 4, ``V_Oy = aΩ``, ``a_Oy = aΩ̇``).
+        ``Ā_O = α × r + ω × (ω × r)`` (:func:`hub_kinematics`). With
+        ``omega = (0, 0, Ω)`` and the default ``hub_axis`` along the beam this
+        is the paper's planar hub (Sec. 4, ``V_Oy = aΩ``, ``a_Oy = aΩ̇``).
         """
-        w = _checks.vector3("omega", omega)
-        al = _checks.vector3("alpha", alpha)
+        w = _floats3("omega", omega)
+        al = _floats3("alpha", alpha)
         radius = _checks.positive("hub_radius", hub_radius, allow_zero=True)
-        e = _checks.vector3("hub_axis", hub_axis)
-        if not np.linalg.norm(e) > 0.0:
+        e0, e1, e2 = _floats3("hub_axis", hub_axis)
+        norm = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+        if not norm > 0.0:
             raise ValueError("hub_axis must be a non-zero 3-vector")
-        r = radius * e / np.linalg.norm(e)
-        return cls(
-            velocity=np.cross(w, r),
-            omega=w,
-            acceleration=np.cross(al, r) + np.cross(w, np.cross(w, r)),
-            alpha=al,
-            gravity=gravity,
-        )
+        k = radius / norm
+        v, a = hub_kinematics(w, al, (k * e0, k * e1, k * e2))
+        return cls(velocity=v, omega=w, acceleration=a, alpha=al, gravity=gravity)
 
     @property
     def effective_acceleration(self) -> np.ndarray:

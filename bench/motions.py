@@ -1,0 +1,73 @@
+"""Cost of one support-motion evaluation, µs per call (the integrator asks once per step).
+
+Measured in one process with ``timeit``, best of several repeats, each over
+a sweep of times spread across the motion (so table look-ups see different
+intervals):
+
+* ``SupportState.rotation``: a validated state of a hub at radius 0.5 m
+  (tuples in, as a user would write them);
+* ``SpinUp.kinematics``: the Kane spin-up with a hub radius;
+* ``Tabulated.kinematics`` with velocity data (that spin-up sampled every
+  10 ms), and with position data under gravity (a root on a circle, the
+  orientation integrated from ω, so each call also interpolates ``oMb``);
+* the ratio Tabulated / SpinUp (target: at most 2).
+
+Run:  PYTHONPATH=$PWD python bench/motions.py
+"""
+
+from __future__ import annotations
+
+import timeit
+
+import numpy as np
+
+import flexlink as fl
+
+REPEATS, SWEEP = 7, 2000
+
+
+def best_us(fn, times) -> float:
+    """Best-of-``REPEATS`` cost of ``fn(t)`` per call over ``times``, µs."""
+
+    def run():
+        for t in times:
+            fn(t)
+
+    best = min(timeit.repeat(run, number=1, repeat=REPEATS))
+    return 1e6 * best / len(times)
+
+
+def main() -> None:
+    times = list(np.linspace(0.013, 5.987, SWEEP))
+    spin = fl.SpinUp([0, 0, 1], omega_final=6.0, ramp_time=5.0, hub_radius=0.5)
+
+    t = np.linspace(0.0, 6.0, 601)
+    kin = [spin.kinematics(ti) for ti in t]
+    omega = np.array([k[1] for k in kin])
+    velocity = np.array([k[0] for k in kin])
+    tab_v = fl.Tabulated(t, omega, velocity=velocity)
+
+    r, Om = 1.5, 2.0
+    pos = np.column_stack([r * np.cos(Om * t), r * np.sin(Om * t), 0.0 * t])
+    tab_p = fl.Tabulated(
+        t, np.tile([0.0, 0.0, Om], (t.size, 1)), position=pos, gravity=(0.0, -9.81, 0.0)
+    )
+
+    def rotation(ti):
+        return fl.SupportState.rotation((0.0, 0.0, 2.0), 0.5, (0.0, 0.0, 0.3))
+
+    rows = [
+        ("SupportState.rotation", best_us(rotation, times)),
+        ("SpinUp.kinematics", best_us(spin.kinematics, times)),
+        ("Tabulated.kinematics (velocity)", best_us(tab_v.kinematics, times)),
+        ("Tabulated.kinematics (position, gravity)", best_us(tab_p.kinematics, times)),
+    ]
+    for name, us in rows:
+        print(f"{name:42s} {us:8.2f} µs/call")
+    s = rows[1][1]
+    print(f"{'ratio Tabulated(velocity) / SpinUp':42s} {rows[2][1] / s:8.2f}")
+    print(f"{'ratio Tabulated(position, gravity) / SpinUp':42s} {rows[3][1] / s:8.2f}")
+
+
+if __name__ == "__main__":
+    main()
