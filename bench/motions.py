@@ -6,11 +6,13 @@ intervals):
 
 * ``SupportState.rotation``: a validated state of a hub at radius 0.5 m
   (tuples in, as a user would write them);
-* ``SpinUp.kinematics``: the Kane spin-up with a hub radius;
+* ``SpinUp.kinematics``: the Kane spin-up with a hub radius, without and
+  with gravity (which adds a rotation of ``g`` into ``b``);
 * ``Tabulated.kinematics`` with velocity data (that spin-up sampled every
   10 ms), and with position data under gravity (a root on a circle, the
   orientation integrated from ω, so each call also interpolates ``oMb``);
-* the ratio Tabulated / SpinUp (target: at most 2).
+* the ratios Tabulated / SpinUp (target: at most 2), the gravity table also
+  against the SpinUp with gravity (both then turn ``g``).
 
 Run:  PYTHONPATH=$PWD python bench/motions.py
 """
@@ -38,8 +40,11 @@ def best_us(fn, times) -> float:
 
 
 def main() -> None:
-    times = list(np.linspace(0.013, 5.987, SWEEP))
+    times = np.linspace(0.013, 5.987, SWEEP).tolist()  # Python floats, as the integrator passes
     spin = fl.SpinUp([0, 0, 1], omega_final=6.0, ramp_time=5.0, hub_radius=0.5)
+    spin_g = fl.SpinUp(
+        [0, 0, 1], omega_final=6.0, ramp_time=5.0, hub_radius=0.5, gravity=(0.0, -9.81, 0.0)
+    )
 
     t = np.linspace(0.0, 6.0, 601)
     kin = [spin.kinematics(ti) for ti in t]
@@ -59,14 +64,16 @@ def main() -> None:
     rows = [
         ("SupportState.rotation", best_us(rotation, times)),
         ("SpinUp.kinematics", best_us(spin.kinematics, times)),
+        ("SpinUp.kinematics (gravity)", best_us(spin_g.kinematics, times)),
         ("Tabulated.kinematics (velocity)", best_us(tab_v.kinematics, times)),
         ("Tabulated.kinematics (position, gravity)", best_us(tab_p.kinematics, times)),
     ]
     for name, us in rows:
-        print(f"{name:42s} {us:8.2f} µs/call")
-    s = rows[1][1]
-    print(f"{'ratio Tabulated(velocity) / SpinUp':42s} {rows[2][1] / s:8.2f}")
-    print(f"{'ratio Tabulated(position, gravity) / SpinUp':42s} {rows[3][1] / s:8.2f}")
+        print(f"{name:46s} {us:8.2f} µs/call")
+    spin_us, spin_g_us, vel_us, pos_us = (us for _, us in rows[1:])
+    print(f"{'ratio Tabulated(velocity) / SpinUp':46s} {vel_us / spin_us:8.2f}")
+    print(f"{'ratio Tabulated(position, gravity) / SpinUp':46s} {pos_us / spin_us:8.2f}")
+    print(f"{'ratio Tabulated(position, gravity) / SpinUp(g)':46s} {pos_us / spin_g_us:8.2f}")
 
 
 if __name__ == "__main__":

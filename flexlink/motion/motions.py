@@ -1,16 +1,18 @@
-"""Prescribed rigid motions of the beam's root frame.
+"""The shipped motions: a fixed support, rotations about a fixed axis, adapters.
 
-A *motion* is anything with a method ``state(t) -> SupportState``. The
-classes here also answer :meth:`Motion.kinematics`, the same five vectors
-as plain tuples of floats, which is what :func:`flexlink.simulate` calls
-once per time step (building a validated :class:`SupportState` costs more
-than the step's arithmetic).
+The protocol every motion answers (``kinematics``, ``placement``,
+``in_plane``, ``is_steady``, ``params``) is documented in :mod:`.base`;
+:class:`~.tabulated.Tabulated` (sampled data) lives in :mod:`.tabulated`.
+Both are re-exported here, so ``flexlink.motion.motions`` keeps every name
+it had.
 
 All vectors are in the root frame ``b`` (beam along ``b``-x). Gravity is
 given in the world frame with the orientation of ``b`` at ``t = 0``
 (``orientation``, the rotation matrix ``oMb``); the motion rotates it into
 ``b`` as the frame turns. A hub radius enters only through ``V_O`` and
-``Ā_O`` (the root point on a circle about the rotation axis).
+``Ā_O`` (the root point on a circle about the rotation axis), computed by
+:func:`flexlink.state.hub_kinematics`, the formula
+:meth:`SupportState.rotation` uses.
 
 This module knows nothing of Pinocchio.
 """
@@ -18,83 +20,44 @@ This module knows nothing of Pinocchio.
 from __future__ import annotations
 
 import math
-from abc import ABC, abstractmethod
+from abc import abstractmethod
 from collections.abc import Callable
 
 import numpy as np
 
 from .. import _checks
-from ..state import SupportState
+from ..state import SupportState, hub_kinematics
+from .base import (
+    _ZERO,
+    Kinematics,
+    Motion,
+    Vec,
+    _homogeneous,
+    _orientation,
+    _rotation_matrix,
+    _unit,
+    _vec,
+    checked_kinematics,
+    jsonable,
+    state_from_kinematics,
+)
+from .tabulated import Tabulated
 
-Vec = tuple[float, float, float]
-#: ``(velocity, omega, acceleration, alpha, gravity)``, each a 3-tuple (SI, ``b`` components).
-Kinematics = tuple[Vec, Vec, Vec, Vec, Vec]
-
-_ZERO: Vec = (0.0, 0.0, 0.0)
-
-
-def _vec(x) -> Vec:
-    """A 3-vector as a tuple of Python floats (what :meth:`Motion.kinematics` returns)."""
-    return (float(x[0]), float(x[1]), float(x[2]))
-
-
-def _cross(a: Vec, b: Vec) -> Vec:
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def state_from_kinematics(kin: Kinematics) -> SupportState:
-    """The :class:`SupportState` of a kinematics tuple ``(V_O, ω, Ā_O, α, g)``."""
-    v, w, a, al, g = kin
-    return SupportState(velocity=v, omega=w, acceleration=a, alpha=al, gravity=g)
-
-
-def _orientation(name: str, value) -> np.ndarray:
-    R = np.eye(3) if value is None else np.asarray(value, dtype=float)
-    if R.shape != (3, 3) or not np.all(np.isfinite(R)):
-        raise ValueError(f"{name} must be a 3x3 rotation matrix (oMb), got {value!r}")
-    if not np.allclose(R.T @ R, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0.0:
-        raise ValueError(f"{name} must be a proper rotation matrix (R^T R = I, det R = +1)")
-    return R
-
-
-def _unit(name: str, value) -> Vec:
-    v = _checks.vector3(name, value)
-    norm = float(np.linalg.norm(v))
-    if not norm > 0.0:
-        raise ValueError(f"{name} must be a non-zero 3-vector, got {v.tolist()}")
-    return _vec(v / norm)
-
-
-class Motion(ABC):
-    """Base class of the prescribed support motions.
-
-    Subclasses implement :meth:`kinematics`; :meth:`state` wraps it in a
-    :class:`SupportState`. :meth:`params` describes the motion for
-    :meth:`Response.save`.
-    """
-
-    @abstractmethod
-    def kinematics(self, t: float) -> Kinematics:
-        """``(V_O, ω, Ā_O, α, g)`` at time ``t`` (s) as tuples of floats, ``b`` components."""
-
-    def state(self, t: float) -> SupportState:
-        """The :class:`SupportState` at time ``t`` (s)."""
-        return state_from_kinematics(self.kinematics(_checks.finite("t", t)))
-
-    def params(self) -> dict:
-        """Name and parameters of the motion (stored beside saved results)."""
-        return {"type": type(self).__name__}
-
-    def is_steady(self, t: float) -> bool:
-        """True when the support state is constant from ``t`` on (lets a solver reuse its LU)."""
-        return False
-
-    def in_plane(self) -> bool:
-        """True when, at every time, ``ω ∥ z`` and ``Ā_O``, ``g`` lie in the ``b`` x–y plane.
-
-        Then the in-plane fields ``(s, v, θ_v)`` decouple from ``(w, θ_w)``.
-        """
-        return False
+__all__ = [
+    "AxisRotation",
+    "ConstantRotation",
+    "Fixed",
+    "FunctionMotion",
+    "Kinematics",
+    "Motion",
+    "SpinUp",
+    "SpinUpDown",
+    "Tabulated",
+    "as_motion",
+    "checked_kinematics",
+    "jsonable",
+    "state_from_kinematics",
+]
 
 
 class Fixed(Motion):
@@ -106,21 +69,32 @@ class Fixed(Motion):
         Gravitational acceleration in the world frame, m/s² (e.g. ``(0, 0, -9.81)``).
     orientation : (3, 3) array, optional
         Rotation ``oMb`` of the root frame in the world (default identity).
+    position : 3-vector
+        Position of the root in the world, m (only :meth:`placement` uses it).
     """
 
-    def __init__(self, gravity=_ZERO, orientation=None) -> None:
+    trusted = True
+
+    def __init__(self, gravity=_ZERO, orientation=None, *, position=_ZERO) -> None:
         self.gravity_world = _checks.vector3("gravity", gravity)
         self.orientation = _orientation("orientation", orientation)
+        self.position = _checks.vector3("position", position)
         self._g = _vec(self.orientation.T @ self.gravity_world)
+        self._M = _homogeneous(self.orientation, self.position)
 
     def kinematics(self, t: float) -> Kinematics:
         return (_ZERO, _ZERO, _ZERO, _ZERO, self._g)
+
+    def placement(self, t: float) -> np.ndarray:
+        """The constant ``oMb`` built from ``orientation`` and ``position``."""
+        return self._M.copy()
 
     def params(self) -> dict:
         return {
             "type": "Fixed",
             "gravity": self.gravity_world.tolist(),
             "orientation": self.orientation.tolist(),
+            "position": self.position.tolist(),
         }
 
     def is_steady(self, t: float) -> bool:
@@ -150,17 +124,35 @@ class AxisRotation(Motion):
         World gravity, m/s².
     orientation : (3, 3) array, optional
         ``oMb`` at ``t = 0``.
+    position : 3-vector
+        Position of the root in the world at ``t = 0``, m (only
+        :meth:`placement` uses it).
+
+    The hub centre is at rest in the world and the axis is fixed in ``b``,
+    so the placement is exact: ``R(t) = R0 · Rot(axis, θ(t))`` with ``R0 =
+    orientation`` and ``p(t) = c + R(t) r`` with ``c = p0 − R0 r``.
     """
 
+    trusted = True
+
     def __init__(
-        self, axis, *, hub_radius=0.0, hub_axis=(1.0, 0.0, 0.0), gravity=_ZERO, orientation=None
+        self,
+        axis,
+        *,
+        hub_radius=0.0,
+        hub_axis=(1.0, 0.0, 0.0),
+        gravity=_ZERO,
+        orientation=None,
+        position=_ZERO,
     ) -> None:
         self.axis = _unit("axis", axis)
         self.hub_radius = _checks.positive("hub_radius", hub_radius, allow_zero=True)
         self.hub_axis = _unit("hub_axis", hub_axis)
         self.gravity_world = _checks.vector3("gravity", gravity)
         self.orientation = _orientation("orientation", orientation)
+        self.position = _checks.vector3("position", position)
         self._r: Vec = tuple(self.hub_radius * c for c in self.hub_axis)
+        self._centre = self.position - self.orientation @ np.array(self._r)
         g0 = self.orientation.T @ self.gravity_world  # gravity in b at t = 0
         e = np.array(self.axis)
         self._g_par = _vec(e * (e @ g0))
@@ -178,11 +170,7 @@ class AxisRotation(Motion):
         w = (W * ex, W * ey, W * ez)
         al = (Wdot * ex, Wdot * ey, Wdot * ez)
         if self.hub_radius:
-            r = self._r
-            v = _cross(w, r)
-            a1 = _cross(al, r)
-            a2 = _cross(w, v)
-            acc = (a1[0] + a2[0], a1[1] + a2[1], a1[2] + a2[2])
+            v, acc = hub_kinematics(w, al, self._r)
         else:
             v = acc = _ZERO
         if self._has_gravity:
@@ -198,6 +186,11 @@ class AxisRotation(Motion):
             g = _ZERO
         return (v, w, acc, al, g)
 
+    def placement(self, t: float) -> np.ndarray:
+        """``oMb`` at ``t``: ``R = R0 · Rot(axis, θ(t))``, ``p = c + R r`` (exact)."""
+        R = self.orientation @ _rotation_matrix(self.axis, self.speed(float(t))[2])
+        return _homogeneous(R, self._centre + R @ np.array(self._r))
+
     def params(self) -> dict:
         return {
             "type": type(self).__name__,
@@ -206,6 +199,7 @@ class AxisRotation(Motion):
             "hub_axis": list(self.hub_axis),
             "gravity": self.gravity_world.tolist(),
             "orientation": self.orientation.tolist(),
+            "position": self.position.tolist(),
         }
 
     def in_plane(self) -> bool:
@@ -222,6 +216,8 @@ class ConstantRotation(AxisRotation):
     omega : float
         Speed ``Ω``, rad/s.
     """
+
+    trusted = True
 
     def __init__(self, axis, omega: float, **kwargs) -> None:
         super().__init__(axis, **kwargs)
@@ -260,6 +256,8 @@ class SpinUp(AxisRotation):
     ramp_time : float
         ``Ts``, s.
     """
+
+    trusted = True
 
     def __init__(self, axis, omega_final: float, ramp_time: float, **kwargs) -> None:
         super().__init__(axis, **kwargs)
@@ -300,6 +298,8 @@ class SpinUpDown(AxisRotation):
     hold_until : float
         End of the hold, s (``>= ramp_time``).
     """
+
+    trusted = True
 
     def __init__(
         self, axis, omega_max: float, ramp_time: float, hold_until: float, **kwargs
@@ -354,151 +354,10 @@ class SpinUpDown(AxisRotation):
         return t >= self.hold_until + self.ramp_time and not self._has_gravity
 
 
-class Tabulated(Motion):
-    """A motion from sampled data, interpolated by cubic splines.
-
-    ``ω(t)`` is a cubic spline through the samples and ``α`` is its
-    derivative, so the two are consistent. The translation is given either
-    by the root velocity in ``b`` components (``a_O`` is the spline's
-    derivative and ``Ā_O = a_O + ω × V_O``), or by the root position in
-    the world (``Ā_O = Rᵀ p̈``, ``V_O = Rᵀ ṗ``), which needs the frame's
-    orientation: given as samples of ``oMb`` or integrated from ``ω``.
-
-    Parameters
-    ----------
-    time : array, shape (m,)
-        Strictly increasing sample times, s (``m >= 4``).
-    omega : array, shape (m, 3)
-        ``ω`` in ``b`` components, rad/s.
-    velocity : array, shape (m, 3), optional
-        ``V_O`` in ``b`` components, m/s.
-    position : array, shape (m, 3), optional
-        Root position in the world, m (exclusive with ``velocity``).
-    orientation : array, shape (m, 3, 3), optional
-        ``oMb`` at the samples; default: integrated from ``ω`` starting at
-        ``initial_orientation``.
-    gravity : 3-vector
-        World gravity, m/s².
-    initial_orientation : (3, 3) array, optional
-        ``oMb`` at the first sample when ``orientation`` is not given.
-
-    Outside ``[time[0], time[-1]]`` the motion holds its end values with
-    zero rates.
-    """
-
-    def __init__(
-        self,
-        time,
-        omega,
-        *,
-        velocity=None,
-        position=None,
-        orientation=None,
-        gravity=_ZERO,
-        initial_orientation=None,
-    ) -> None:
-        from scipy.interpolate import CubicSpline
-        from scipy.spatial.transform import Rotation, Slerp
-
-        t = _checks.array1d("time", time)
-        if t.size < 4:
-            raise ValueError(f"time must hold at least 4 samples for cubic splines, got {t.size}")
-        if np.any(np.diff(t) <= 0.0):
-            raise ValueError("time must be strictly increasing")
-        self.time = t
-        self.omega_samples = self._samples("omega", omega, t.size)
-        if velocity is not None and position is not None:
-            raise ValueError("give either velocity or position, not both")
-        self.gravity_world = _checks.vector3("gravity", gravity)
-        self._omega = CubicSpline(t, self.omega_samples)
-        self._alpha = self._omega.derivative()
-        if orientation is not None:
-            R = np.asarray(orientation, dtype=float)
-            if R.shape != (t.size, 3, 3) or not np.all(np.isfinite(R)):
-                raise ValueError(
-                    f"orientation must have shape ({t.size}, 3, 3) (oMb per sample), "
-                    f"got {np.shape(orientation)}"
-                )
-        else:
-            R0 = _orientation("initial_orientation", initial_orientation)
-            R = self._integrate_orientation(R0)
-        self.orientation_samples = R
-        self._slerp = Slerp(t, Rotation.from_matrix(R))
-        self.velocity_samples = None
-        self.position_samples = None
-        self._vel = self._pos = None
-        if velocity is not None:
-            self.velocity_samples = self._samples("velocity", velocity, t.size)
-            self._vel = CubicSpline(t, self.velocity_samples)
-            self._acc = self._vel.derivative()
-        elif position is not None:
-            self.position_samples = self._samples("position", position, t.size)
-            self._pos = CubicSpline(t, self.position_samples)
-            self._pdot = self._pos.derivative()
-            self._pddot = self._pos.derivative(2)
-        self._needs_R = self._pos is not None or bool(np.any(self.gravity_world != 0.0))
-
-    @staticmethod
-    def _samples(name: str, value, m: int) -> np.ndarray:
-        a = np.asarray(value, dtype=float)
-        if a.shape != (m, 3) or not np.all(np.isfinite(a)):
-            raise ValueError(f"{name} must be a finite array of shape ({m}, 3), got {a.shape}")
-        return a
-
-    def _integrate_orientation(self, R0: np.ndarray) -> np.ndarray:
-        """``Ṙ = R [ω]×`` by exponential steps at the spline's 2-point Gauss nodes per interval."""
-        from scipy.spatial.transform import Rotation
-
-        t = self.time
-        out = np.empty((t.size, 3, 3))
-        out[0] = R0
-        g = 0.5 / math.sqrt(3.0)
-        for k in range(t.size - 1):
-            h = t[k + 1] - t[k]
-            w1 = self._omega(t[k] + (0.5 - g) * h)
-            w2 = self._omega(t[k] + (0.5 + g) * h)
-            # Fourth-order Magnus step for Ṙ = R[ω]× (body-frame ω), commutator term included.
-            phi = 0.5 * h * (w1 + w2) + (math.sqrt(3.0) / 12.0) * h * h * np.cross(w1, w2)
-            out[k + 1] = out[k] @ Rotation.from_rotvec(phi).as_matrix()
-        return out
-
-    def kinematics(self, t: float) -> Kinematics:
-        t0, t1 = self.time[0], self.time[-1]
-        tc = min(max(t, t0), t1)
-        inside = t0 <= t <= t1
-        w = self._omega(tc)
-        al = self._alpha(tc) if inside else np.zeros(3)
-        R = self._slerp(tc).as_matrix() if self._needs_R else None
-        if self._vel is not None:
-            v = self._vel(tc)
-            a = (self._acc(tc) if inside else np.zeros(3)) + np.cross(w, v)
-        elif self._pos is not None:
-            v = R.T @ self._pdot(tc)
-            a = R.T @ self._pddot(tc) if inside else np.cross(w, v)
-        else:
-            v = a = np.zeros(3)
-        g = R.T @ self.gravity_world if R is not None else np.zeros(3)
-        return (_vec(v), _vec(w), _vec(a), _vec(al), _vec(g))
-
-    def in_plane(self) -> bool:
-        w = self.omega_samples
-        flat = not np.any(w[:, :2]) and not np.any(self.gravity_world)
-        if self.velocity_samples is not None:
-            return flat and not np.any(self.velocity_samples[:, 2])
-        return flat and self.position_samples is None
-
-    def params(self) -> dict:
-        return {
-            "type": "Tabulated",
-            "samples": int(self.time.size),
-            "t0": float(self.time[0]),
-            "t1": float(self.time[-1]),
-            "gravity": self.gravity_world.tolist(),
-        }
-
-
 class FunctionMotion(Motion):
     """A motion from a plain callable ``f(t) -> SupportState``."""
+
+    trusted = True  # its kinematics come from a validated SupportState
 
     def __init__(self, function: Callable[[float], SupportState]) -> None:
         if not callable(function):
@@ -522,6 +381,8 @@ class FunctionMotion(Motion):
 class _StateMotion(Motion):
     """Adapter for any object with ``state(t) -> SupportState``."""
 
+    trusted = True  # through FunctionMotion
+
     def __init__(self, obj) -> None:
         self.obj = obj
         self._f = FunctionMotion(obj.state)
@@ -531,7 +392,7 @@ class _StateMotion(Motion):
 
     def params(self) -> dict:
         p = getattr(self.obj, "params", None)
-        return p() if callable(p) else {"type": type(self.obj).__name__}
+        return jsonable(p()) if callable(p) else {"type": type(self.obj).__name__}
 
 
 def as_motion(motion) -> Motion:
