@@ -25,7 +25,7 @@ import numpy as np
 
 import flexlink as fl
 
-REPEATS, SWEEP = 7, 2000
+REPEATS, SWEEP = 15, 2000
 
 
 def best_us(fn, times) -> float:
