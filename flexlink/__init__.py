@@ -33,7 +33,8 @@ from .motion import (
 )
 from .state import SupportState
 from .transient.damping import ModalDamping, RayleighDamping
-from .transient.integrator import InstabilityWarning, simulate
+from .transient.integrator import Integrator, simulate
+from .transient.monitor import InstabilityEvent, InstabilityWarning
 from .transient.response import Response, SimulationError
 from .transient.schemes import HHT, GeneralizedAlpha, Newmark, Scheme
 
@@ -45,7 +46,9 @@ __all__ = [
     "FunctionMotion",
     "GeneralizedAlpha",
     "HHT",
+    "InstabilityEvent",
     "InstabilityWarning",
+    "Integrator",
     "ModalDamping",
     "Motion",
     "Newmark",

@@ -84,7 +84,9 @@ def test_callback_sees_the_integrator_and_stops_the_run():
         seen.append((integ.t, integ.d[model.dofs.tip("v")]))
         return integ.t < 0.3
 
-    resp = fl.simulate(model, fl.SpinUp([0, 0, 1], 2.0, 1.0), 1.0, 0.01, output_every=5, callback=cb)
+    resp = fl.simulate(
+        model, fl.SpinUp([0, 0, 1], 2.0, 1.0), 1.0, 0.01, output_every=5, callback=cb
+    )
     assert resp.status == "stopped" and "callback" in resp.message
     # called at each output (every 5 steps) until it returned False at t = 0.3
     np.testing.assert_allclose([t for t, _ in seen], np.arange(1, 7) * 0.05, rtol=1e-12)
@@ -209,7 +211,8 @@ def test_axial_divergence_and_spin_about_own_axis_are_told_apart():
     assert r.events[0].kind == "axial divergence"
     # the FE axial divergence speed is above the exact one by the linear-element error
     assert r.events[0].speed == pytest.approx(w_div, rel=0.01)
-    w1 = fl.modes(model, n=2).omega  # the two first bending frequencies (v and w)
+    at_rest = fl.modes(model, n=4)
+    w1 = at_rest.omega[at_rest.fraction("s") < 0.5][:2]  # the first bending pair (v and w)
     own = fl.simulate(model, fl.ConstantRotation([1, 0, 0], 0.5 * (w1[0] + w1[1])), 0.2, 1e-3,
                       on_instability="ignore")  # fmt: skip
     assert own.events and own.events[0].kind == "spin about own axis"
@@ -312,8 +315,7 @@ def test_step_counts_and_output_sizes_are_checked_before_running():
 def test_a_non_finite_state_from_the_start_is_a_simulation_error(motion, load):
     model = kane(4)
     if load == "huge":
-        load = model.tip_load(v=1e308) * 10.0
-        load = np.where(np.isfinite(load), load, 1e308)
+        load = model.tip_load(v=1e308)  # finite, but K d = F overflows
     with pytest.raises(fl.SimulationError, match="not finite|non-finite") as err:
         fl.simulate(model, motion, 1.0, 0.1, load=load)
     assert err.value.response is not None and err.value.response.status == "failed"
@@ -335,7 +337,7 @@ def test_a_users_motion_that_returns_the_wrong_thing_is_named():
         with pytest.raises(ValueError, match="Bad.kinematics"):
             fl.simulate(model, Bad(value), 1.0, 0.1)
     nan = ((0.0,) * 3, (0.0, 0.0, float("nan")), (0.0,) * 3, (0.0,) * 3, (0.0,) * 3)
-    with pytest.raises(fl.SimulationError, match="motion Bad gives a non-finite") as err:
+    with pytest.raises(fl.SimulationError, match="Bad.kinematics.*not finite") as err:
         fl.simulate(model, Bad(nan, at=0.45), 1.0, 0.1)
     # everything before the bad state is kept
     np.testing.assert_allclose(err.value.response.t, [0.0, 0.1, 0.2, 0.3, 0.4])

@@ -24,7 +24,7 @@ import numpy as np
 from .. import _checks
 from .._threads import single_thread
 from ..fe.model import IN_PLANE_SCALARS, OUT_OF_PLANE_SCALARS, BeamModel, motion_scalars
-from ..motion import Motion, as_motion, state_from_kinematics
+from ..motion import Motion, as_motion, checked_kinematics, jsonable, state_from_kinematics
 from .damping import ModalDamping, RayleighDamping
 from .kernel import Problem, StepKernel, fold_scheme, initial_acceleration
 from .monitor import InstabilityEvent, InstabilityWarning, StabilityMonitor
@@ -58,22 +58,6 @@ def _problem(model: BeamModel, in_plane: bool) -> Problem:
         )
         per_model[in_plane] = problem
     return problem
-
-
-def _checked_kinematics(motion, t: float):
-    """``motion.kinematics(t)``, validated: five 3-vectors of floats."""
-    kin = motion.kinematics(t)
-    try:
-        out = tuple(tuple(float(c) for c in v) for v in kin)
-        ok = len(out) == 5 and all(len(v) == 3 for v in out)
-    except (TypeError, ValueError):
-        ok = False
-    if not ok:
-        raise ValueError(
-            f"{type(motion).__name__}.kinematics({t:g}) must return 5 vectors (V_O, omega, "
-            f"A_O, alpha, g) of 3 floats each; got {kin!r}"
-        )
-    return out
 
 
 class Integrator:
@@ -275,7 +259,7 @@ class Integrator:
         return bool(in_plane)
 
     def _user_kinematics(self, t: float):
-        return _checked_kinematics(self.motion, t)
+        return checked_kinematics(self.motion, t)
 
     def _motion_at(self, t: float):
         return self._kinematics(t)
@@ -559,19 +543,24 @@ def simulate(
     """
     if callback is not None and not callable(callback):
         raise ValueError(f"callback must be callable as callback(integrator), got {callback!r}")
-    integ = Integrator(
-        model,
-        motion,
-        dt,
-        t_end=t_end,
-        scheme=scheme,
-        initial=initial,
-        damping=damping,
-        load=load,
-        in_plane=in_plane,
-        check_stability=check_stability,
-        on_instability=on_instability,
-    )
+    try:
+        integ = Integrator(
+            model,
+            motion,
+            dt,
+            t_end=t_end,
+            scheme=scheme,
+            initial=initial,
+            damping=damping,
+            load=load,
+            in_plane=in_plane,
+            check_stability=check_stability,
+            on_instability=on_instability,
+        )
+    except SimulationError as err:
+        raise SimulationError(
+            f"{err}. Nothing was computed (err.response has no outputs)", _empty(model, str(err))
+        ) from None
     n_steps = integ._n_total
     every, times = output_plan(integ.t_end, integ.dt, n_steps, output_every, output_dt)
     rec = Recorder(integ.layout.n_free, n_steps, every, times)
@@ -598,6 +587,8 @@ def simulate(
                 rec.record(integ.t, integ.state, integ.kinematics)
     except SimulationError as err:
         status, message, error = "failed", str(err), err
+        if rec.count == 0 or rec.t[rec.count - 1] < integ.t:
+            rec.record(integ.t, integ.state, integ.kinematics)  # the last good step
     except KeyboardInterrupt:
         status, message = "interrupted", f"interrupted by the user at t = {integ.t:g} s"
         warnings.warn(
@@ -638,7 +629,7 @@ def _response(integ: Integrator, rec: Recorder, j: int, status: str, message: st
         message=message,
         warnings=tuple(e.message for e in integ.events),
         info={
-            "motion": integ.motion.params(),
+            "motion": jsonable(integ.motion.params()),
             "scheme": {
                 "beta": scheme.beta,
                 "gamma": scheme.gamma,
@@ -657,6 +648,21 @@ def _response(integ: Integrator, rec: Recorder, j: int, status: str, message: st
         },
         placements=placements,
         events=tuple(integ.events),
+    )
+
+
+def _empty(model: BeamModel, message: str) -> Response:
+    """A response with no outputs (a run that could not start)."""
+    n = model.n_dof
+    return Response(
+        model=model,
+        t=np.empty(0),
+        d=np.empty((0, n)),
+        d_dot=np.empty((0, n)),
+        d_ddot=np.empty((0, n)),
+        kinematics=np.empty((0, 5, 3)),
+        status="failed",
+        message=message,
     )
 
 
