@@ -1,0 +1,103 @@
+"""The package's layers: imports point down only, and the core needs no adapter library.
+
+Oracle: the import statements themselves, read from the source (every
+``import`` and ``from ... import``, at any depth, lazy ones included).
+"""
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+PACKAGE = Path(__file__).resolve().parents[1] / "flexlink"
+
+#: Rank of each part of the package; a module may import its own rank and below.
+#: The adapters sit side by side on top.
+RANKS = {
+    "_checks": 0,
+    "_threads": 0,
+    "beam": 0,
+    "state": 0,
+    "fe": 1,
+    "motion": 2,
+    "analysis": 3,
+    "transient": 4,
+    "io": 5,
+    "engine": 6,
+    "viewer": 6,
+    "rotor": 6,
+    "cli": 7,
+    "__main__": 7,
+    "__init__": 8,
+}
+#: Third-party libraries only one adapter may import.
+ONLY_IN = {"pinocchio": "engine", "meshcat": "viewer"}
+
+
+def _part(path: Path) -> str:
+    rel = path.relative_to(PACKAGE)
+    return rel.parts[0] if len(rel.parts) > 1 else rel.stem
+
+
+def _imports(path: Path):
+    """(target part inside flexlink or None, top-level module name, line) of each import."""
+    tree = ast.parse(path.read_text(), filename=str(path))
+    rel = path.relative_to(PACKAGE)
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                top = alias.name.split(".")[0]
+                inner = (
+                    alias.name.split(".")[1] if top == "flexlink" and "." in alias.name else None
+                )
+                yield inner, top, node.lineno
+        elif isinstance(node, ast.ImportFrom):
+            if node.level == 0:
+                top = (node.module or "").split(".")[0]
+                parts = (node.module or "").split(".")
+                yield (parts[1] if top == "flexlink" and len(parts) > 1 else None), top, node.lineno
+                continue
+            # relative: resolve against the module's package
+            base = list(rel.parts[:-1])
+            up = node.level - 1
+            base = base[: len(base) - up] if up else base
+            target = base + (node.module.split(".") if node.module else [])
+            if target:
+                yield target[0], "flexlink", node.lineno
+            else:  # "from . import x" (or "from .. import x") at the package root
+                for alias in node.names:
+                    yield alias.name, "flexlink", node.lineno
+
+
+def test_imports_point_down_only():
+    bad = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        part = _part(path)
+        rank = RANKS[part]
+        for target, top, line in _imports(path):
+            if top in ONLY_IN and ONLY_IN[top] != part:
+                bad.append(f"{path.relative_to(PACKAGE)}:{line} imports {top}")
+            if top == "flexlink" and target is not None and target in RANKS:
+                if RANKS[target] > rank:
+                    bad.append(
+                        f"{path.relative_to(PACKAGE)}:{line} ({part}, layer {rank}) imports "
+                        f"{target} (layer {RANKS[target]})"
+                    )
+    assert not bad, "imports against the layers:\n" + "\n".join(bad)
+
+
+def test_every_part_has_a_rank():
+    parts = {_part(p) for p in PACKAGE.rglob("*.py")}
+    assert parts <= set(RANKS), parts - set(RANKS)
+
+
+def test_import_flexlink_needs_neither_pinocchio_nor_meshcat():
+    code = (
+        "import sys, flexlink; "
+        "bad = [m for m in ('pinocchio', 'meshcat', 'matplotlib') if m in sys.modules]; "
+        "print(bad); sys.exit(1 if bad else 0)"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=PACKAGE.parent
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
