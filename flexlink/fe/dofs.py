@@ -184,6 +184,7 @@ class DofMap:
         sub = DofMap(keep, self.n_nodes)
         sub.parent = self
         local = np.array([self.local(f) for f in keep])
+        sub._local_in_parent = local
         sub.in_parent = (self.per_node * np.arange(self.n_nodes - 1)[:, None] + local).ravel()
         return sub
 
@@ -195,16 +196,22 @@ class DofMap:
 
     def restrict(self, x: np.ndarray) -> np.ndarray:
         """Parent free vectors ``(..., parent.n_free)`` to this layout's ``(..., n_free)``."""
-        return x if self.parent is None else np.asarray(x)[..., self.in_parent]
+        if self.parent is None:
+            return x
+        x = np.asarray(x)
+        lead = x.shape[:-1]
+        nodal = x.reshape(lead + (self.n_nodes - 1, self.parent.per_node))
+        return nodal[..., self._local_in_parent].reshape(lead + (self.n_free,))
 
     def expand(self, x: np.ndarray) -> np.ndarray:
         """This layout's vectors ``(..., n_free)`` to the parent's, zeros in the other fields."""
         if self.parent is None:
             return x
         x = np.asarray(x)
-        out = np.zeros(x.shape[:-1] + (self.parent.n_free,), dtype=x.dtype)
-        out[..., self.in_parent] = x
-        return out
+        lead = x.shape[:-1]
+        out = np.zeros(lead + (self.n_nodes - 1, self.parent.per_node), dtype=x.dtype)
+        out[..., self._local_in_parent] = x.reshape(lead + (self.n_nodes - 1, self.per_node))
+        return out.reshape(lead + (self.parent.n_free,))
 
     def is_zero_outside(self, x: np.ndarray) -> bool:
         """Whether a parent free vector is zero in every field this layout drops."""

@@ -90,6 +90,14 @@ def _rotation_matrix(axis, angle: float) -> np.ndarray:
     return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
 
 
+def _rotation_matrices(axis, angles: np.ndarray) -> np.ndarray:
+    """``Rot(axis, θ)`` for an array of angles, shape ``(m, 3, 3)`` (Rodrigues)."""
+    x, y, z = axis
+    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    a = np.asarray(angles, dtype=float)[:, None, None]
+    return np.eye(3) + np.sin(a) * K + (1.0 - np.cos(a)) * (K @ K)
+
+
 def _homogeneous(R: np.ndarray, p) -> np.ndarray:
     M = np.eye(4)
     M[:3, :3] = R
@@ -222,6 +230,25 @@ class Motion(ABC):
         unknown (a motion given by its kinematics alone); the step never needs it.
         """
         return None
+
+    def placements(self, times) -> np.ndarray | None:
+        """``oMb`` at many times, shape ``(m, 4, 4)``, or None when unknown.
+
+        What :func:`flexlink.simulate` records with every output. The default
+        calls :meth:`placement` at each time; motions with a closed form
+        override it with a vectorised one.
+        """
+        times = np.asarray(times, dtype=float).reshape(-1)
+        if times.size == 0:
+            return np.empty((0, 4, 4))
+        first = self.placement(float(times[0]))
+        if first is None:
+            return None
+        out = np.empty((times.size, 4, 4))
+        out[0] = first
+        for k in range(1, times.size):
+            out[k] = self.placement(float(times[k]))
+        return out
 
     def state(self, t: float) -> SupportState:
         """The :class:`SupportState` at time ``t`` (s)."""

@@ -34,6 +34,7 @@ from .base import (
     Vec,
     _homogeneous,
     _orientation,
+    _rotation_matrices,
     _rotation_matrix,
     _unit,
     _vec,
@@ -88,6 +89,10 @@ class Fixed(Motion):
     def placement(self, t: float) -> np.ndarray:
         """The constant ``oMb`` built from ``orientation`` and ``position``."""
         return self._M.copy()
+
+    def placements(self, times) -> np.ndarray:
+        m = np.asarray(times, dtype=float).reshape(-1).size
+        return np.broadcast_to(self._M, (m, 4, 4)).copy()
 
     def params(self) -> dict:
         return {
@@ -190,6 +195,16 @@ class AxisRotation(Motion):
         """``oMb`` at ``t``: ``R = R0 · Rot(axis, θ(t))``, ``p = c + R r`` (exact)."""
         R = self.orientation @ _rotation_matrix(self.axis, self.speed(float(t))[2])
         return _homogeneous(R, self._centre + R @ np.array(self._r))
+
+    def placements(self, times) -> np.ndarray:
+        times = np.asarray(times, dtype=float).reshape(-1)
+        theta = np.array([self.speed(float(t))[2] for t in times])
+        R = self.orientation @ _rotation_matrices(self.axis, theta)
+        out = np.zeros((times.size, 4, 4))
+        out[:, :3, :3] = R
+        out[:, :3, 3] = self._centre + R @ np.array(self._r)
+        out[:, 3, 3] = 1.0
+        return out
 
     def params(self) -> dict:
         return {

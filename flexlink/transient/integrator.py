@@ -13,6 +13,7 @@ to ``t_end`` with a :class:`~.recorder.Recorder` and a
 from __future__ import annotations
 
 import math
+import operator
 import sys
 import time as _time
 import warnings
@@ -38,6 +39,15 @@ __all__ = ["Integrator", "InstabilityEvent", "InstabilityWarning", "simulate"]
 MAX_STEPS = 10**10
 #: What to do when the stability monitor finds the model unstable.
 ON_INSTABILITY = ("warn", "raise", "stop", "ignore")
+
+
+def _quiet():
+    """Overflow in a step shows as a non-finite state, which the integrator reports."""
+    return np.errstate(over="ignore", invalid="ignore")
+
+
+#: The motion scalars an in-plane motion keeps zero.
+_out_of_plane = operator.itemgetter(*OUT_OF_PLANE_SCALARS)
 
 # Component bands of the runs: per model and layout, outside the (constant) model.
 _problems: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -156,7 +166,7 @@ class Integrator:
         self._kinematics = (
             mot.kinematics if getattr(mot, "trusted", False) else self._user_kinematics
         )
-        kin0 = self._motion_at(0.0)
+        kin0 = self._kinematics(0.0)
         state0 = state_from_kinematics(kin0)
         F0load = load_vec if self._load_fn is None else self._load_at(0.0)
         d0, v0 = self._initial(initial, model, state0, F0load)
@@ -261,9 +271,6 @@ class Integrator:
     def _user_kinematics(self, t: float):
         return checked_kinematics(self.motion, t)
 
-    def _motion_at(self, t: float):
-        return self._kinematics(t)
-
     def _load_at(self, t: float):
         return _checks.dof_vector(f"load({t:g})", self._load_fn(t), self.model.n_dof)
 
@@ -330,34 +337,36 @@ class Integrator:
                 f"the integrator is {self.status} at t = {self.t:g} s ({self.message}); "
                 "build a new one to go on"
             )
-        with single_thread():
+        with single_thread(), _quiet():
             self._step(load)
 
     def advance(self, t: float) -> None:
         """Step until :attr:`t` reaches ``t`` (s) or the run ends (one BLAS thread throughout)."""
         target = _checks.finite("t", t)
-        with single_thread():
+        with single_thread(), _quiet():
             while self.status == "running" and self.t < target - 1e-12 * self.dt:
                 self._step(None)
 
     def _step(self, extra) -> None:
+        # The caller holds one BLAS thread and np.errstate(over/invalid="ignore"):
+        # overflow shows as a non-finite tip value, checked below.
         k = self.n_steps + 1
         kernel = self._kernel
-        if self._n_total is not None and k >= self._n_total:
+        last = self._n_total is not None and k >= self._n_total
+        if last:
             t_new = self.t_end
             h_last = t_new - self.t
             if abs(h_last - kernel.h) > 1e-12 * self.dt:  # the shortened final step
-                last = self._kernel_for(h_last)
-                last.set_state(*kernel.current)
+                short = self._kernel_for(h_last)
+                short.set_state(*kernel.current)
                 self._spent_factorizations += kernel.factorizations
-                self._kernel = kernel = last
+                self._kernel = kernel = short
         else:
             t_new = k * self.dt
-        h = kernel.h
-        t_star = t_new - self.af * h
+        t_star = t_new - self.af * kernel.h
         if t_star < self._steady_from:
             try:
-                kin = self._motion_at(t_star)
+                kin = self._kinematics(t_star)
             except ValueError as err:
                 self._fail(str(err))
             q = motion_scalars(kin)
@@ -368,21 +377,20 @@ class Integrator:
                 )
             if self.motion.is_steady(t_star):
                 self._steady_from = t_star
-            if self.in_plane and any(q[i] for i in OUT_OF_PLANE_SCALARS):
+            if self.in_plane and any(_out_of_plane(q)):
                 self._fail(
                     f"the motion left the b x-y plane at t = {t_star:g} s although it "
                     "declared in_plane(); run with in_plane=False"
                 )
             self.kinematics, self._q = kin, q
-        q = self._q
+        else:
+            q = self._q
         if self._load_fn is not None:
             fl = self.layout.restrict(self._load_at(t_star))
             extra = fl if extra is None else fl + self.layout.restrict(extra)
         elif extra is not None:
             extra = self.layout.restrict(_checks.dof_vector("load", extra, self.model.n_dof))
-        with np.errstate(over="ignore", invalid="ignore"):
-            info = kernel.advance(q, extra)
-        if info:
+        if kernel.advance(q, extra):
             self._fail(
                 f"the step matrix is singular at t = {t_new:g} s; the support state makes "
                 "the model lose stiffness (a divergence speed)"
@@ -391,11 +399,11 @@ class Integrator:
             self._fail(f"the solution turned non-finite at t = {t_new:g} s (step {k})", undo=True)
         self.t = t_new
         self.n_steps = k
-        if self._n_total is not None and k >= self._n_total:
+        if last:
             self.status, self.message = "finished", f"reached t_end = {self.t_end:g} s"
         monitor = self._monitor
         if monitor is not None and monitor.due(q):
-            event = monitor.check(t_star, q, self.kinematics, self._motion_at)
+            event = monitor.check(t_star, q, self.kinematics, self._kinematics)
             if event is not None:
                 self._on_event(event)
 
@@ -567,9 +575,9 @@ def simulate(
     rec.record(0.0, integ.state, integ.kinematics)
     status, message, error = "completed", "", None
     progress_bar = _Progress(progress, integ.t_end)
-    kinematics = integ._motion_at
+    kinematics = integ._kinematics
     try:
-        with single_thread():
+        with single_thread(), _quiet():
             step = integ._step
             while integ.status == "running":
                 t0 = integ.t
@@ -671,17 +679,10 @@ def _placements(motion, t: np.ndarray):
     many = getattr(motion, "placements", None)
     if callable(many):
         return many(t)
-    one = getattr(motion, "placement", None)
-    if not callable(one) or t.size == 0:
+    one = getattr(motion, "placement", None)  # an object that is not a flexlink Motion
+    if not callable(one) or t.size == 0 or one(float(t[0])) is None:
         return None
-    first = one(float(t[0]))
-    if first is None:
-        return None
-    out = np.empty((t.size, 4, 4))
-    out[0] = first
-    for k in range(1, t.size):
-        out[k] = one(float(t[k]))
-    return out
+    return np.stack([one(float(tk)) for tk in t])
 
 
 def _damping_params(integ) -> dict:
