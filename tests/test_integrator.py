@@ -341,3 +341,18 @@ def test_a_users_motion_that_returns_the_wrong_thing_is_named():
         fl.simulate(model, Bad(nan, at=0.45), 1.0, 0.1)
     # everything before the bad state is kept
     np.testing.assert_allclose(err.value.response.t, [0.0, 0.1, 0.2, 0.3, 0.4])
+
+
+def test_vectorised_placements_equal_the_pointwise_ones():
+    # Oracle: Motion.placement(t) one time at a time (itself checked against finite
+    # differences of ω and V_O in test_motion.py), before, inside and after the ramps.
+    t = np.linspace(-0.5, 4.0, 91)
+    R0 = fl.ConstantRotation([0, 1, 0], 0.3).placement(0.7)[:3, :3]
+    for m in (
+        fl.SpinUp([0, 0, 1], 3.0, 2.0, hub_radius=0.4, orientation=R0, position=[1, 2, 3]),
+        fl.ConstantRotation([0.2, 1.0, 0.1], 2.0, hub_radius=1.0),
+        fl.SpinUpDown([0, 0, 1], 3.0, 1.0, 2.5),
+        fl.Fixed(orientation=R0, position=[0.5, 0, 0]),
+    ):
+        one = np.stack([m.placement(float(x)) for x in t])
+        np.testing.assert_allclose(m.placements(t), one, rtol=0, atol=1e-12)

@@ -196,9 +196,13 @@ class AxisRotation(Motion):
         R = self.orientation @ _rotation_matrix(self.axis, self.speed(float(t))[2])
         return _homogeneous(R, self._centre + R @ np.array(self._r))
 
+    def angles(self, times: np.ndarray) -> np.ndarray:
+        """Angle turned ``θ(t)`` (rad) at an array of times; subclasses vectorise it."""
+        return np.array([self.speed(float(t))[2] for t in times])
+
     def placements(self, times) -> np.ndarray:
         times = np.asarray(times, dtype=float).reshape(-1)
-        theta = np.array([self.speed(float(t))[2] for t in times])
+        theta = self.angles(times)
         R = self.orientation @ _rotation_matrices(self.axis, theta)
         out = np.zeros((times.size, 4, 4))
         out[:, :3, :3] = R
@@ -241,11 +245,20 @@ class ConstantRotation(AxisRotation):
     def speed(self, t: float) -> tuple[float, float, float]:
         return (self.omega, 0.0, self.omega * t)
 
+    def angles(self, times: np.ndarray) -> np.ndarray:
+        return self.omega * np.asarray(times, dtype=float)
+
     def params(self) -> dict:
         return {**super().params(), "omega": self.omega}
 
     def is_steady(self, t: float) -> bool:
         return not self._has_gravity
+
+
+def _ramp_integral(u: np.ndarray) -> np.ndarray:
+    """``∫₀ᵘ f`` of :func:`_ramp` for an array ``u`` in [0, 1]."""
+    k = 2.0 * math.pi
+    return 0.5 * u * u + (np.cos(k * u) - 1.0) / (k * k)
 
 
 def _ramp(u: float) -> tuple[float, float, float]:
@@ -287,6 +300,12 @@ class SpinUp(AxisRotation):
             return (0.0, 0.0, 0.0)
         f, df, F = _ramp(t / Ts)
         return (Ws * f, Ws * df / Ts, Ws * Ts * F)
+
+    def angles(self, times: np.ndarray) -> np.ndarray:
+        t = np.asarray(times, dtype=float)
+        Ws, Ts = self.omega_final, self.ramp_time
+        u = np.clip(t / Ts, 0.0, 1.0)
+        return np.where(t >= Ts, Ws * (0.5 * Ts + (t - Ts)), Ws * Ts * _ramp_integral(u))
 
     def params(self) -> dict:
         return {**super().params(), "omega_final": self.omega_final, "ramp_time": self.ramp_time}
@@ -356,6 +375,15 @@ class SpinUpDown(AxisRotation):
         if t >= Th + Tr:
             return (0.0, 0.0, theta)
         return (Wm * (1.0 - f), -Wm * df / Tr, theta)
+
+    def angles(self, times: np.ndarray) -> np.ndarray:
+        t = np.asarray(times, dtype=float)
+        Wm, Tr, Th = self.omega_max, self.ramp_time, self.hold_until
+        up = Wm * Tr * _ramp_integral(np.clip(t / Tr, 0.0, 1.0))
+        hold = 0.5 * Wm * Tr + Wm * (np.clip(t, Tr, Th) - Tr)
+        u = np.clip((t - Th) / Tr, 0.0, 1.0)
+        down = Wm * Tr * (u - _ramp_integral(u))
+        return np.where(t <= Tr, up, hold + down)
 
     def params(self) -> dict:
         return {

@@ -13,7 +13,6 @@ to ``t_end`` with a :class:`~.recorder.Recorder` and a
 from __future__ import annotations
 
 import math
-import operator
 import sys
 import time as _time
 import warnings
@@ -24,7 +23,7 @@ import numpy as np
 
 from .. import _checks
 from .._threads import single_thread
-from ..fe.model import IN_PLANE_SCALARS, OUT_OF_PLANE_SCALARS, BeamModel, motion_scalars
+from ..fe.model import IN_PLANE_SCALARS, BeamModel, motion_scalars
 from ..motion import Motion, as_motion, checked_kinematics, jsonable, state_from_kinematics
 from .damping import ModalDamping, RayleighDamping
 from .kernel import Problem, StepKernel, fold_scheme, initial_acceleration
@@ -41,13 +40,17 @@ MAX_STEPS = 10**10
 ON_INSTABILITY = ("warn", "raise", "stop", "ignore")
 
 
+#: A window that q never leaves (no stability checks).
+_NEVER = (-math.inf, math.inf, -math.inf, math.inf)
+
+
 def _quiet():
     """Overflow in a step shows as a non-finite state, which the integrator reports."""
     return np.errstate(over="ignore", invalid="ignore")
 
 
 #: The motion scalars an in-plane motion keeps zero.
-_out_of_plane = operator.itemgetter(*OUT_OF_PLANE_SCALARS)
+
 
 # Component bands of the runs: per model and layout, outside the (constant) model.
 _problems: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -208,6 +211,8 @@ class Integrator:
         self._q = motion_scalars(kin0)
         self._steady_from = math.inf
         self._monitor = StabilityMonitor(model, problem) if check_stability else None
+        self._window = self._monitor.window if check_stability else _NEVER
+        self._last_step = self._n_total if self._n_total is not None else math.inf
 
     # ------------------------------------------------------------ set-up
     def _initial(self, initial, model, state0, F0load):
@@ -352,7 +357,7 @@ class Integrator:
         # overflow shows as a non-finite tip value, checked below.
         k = self.n_steps + 1
         kernel = self._kernel
-        last = self._n_total is not None and k >= self._n_total
+        last = k >= self._last_step
         if last:
             t_new = self.t_end
             h_last = t_new - self.t
@@ -370,14 +375,11 @@ class Integrator:
             except ValueError as err:
                 self._fail(str(err))
             q = motion_scalars(kin)
-            if not math.isfinite(sum(q)):
-                self._fail(
-                    f"the motion {type(self.motion).__name__} gives a non-finite support state "
-                    f"at t = {t_star:g} s ({_describe(kin)})"
-                )
             if self.motion.is_steady(t_star):
                 self._steady_from = t_star
-            if self.in_plane and any(_out_of_plane(q)):
+            # an in-plane motion keeps ω_x, ω_y, α_x, α_y and A_z zero (the other
+            # out-of-plane scalars are products of these)
+            if self.in_plane and (q[1] or q[2] or q[4] or q[5] or q[15]):
                 self._fail(
                     f"the motion left the b x-y plane at t = {t_star:g} s although it "
                     "declared in_plane(); run with in_plane=False"
@@ -390,22 +392,36 @@ class Integrator:
             extra = fl if extra is None else fl + self.layout.restrict(extra)
         elif extra is not None:
             extra = self.layout.restrict(_checks.dof_vector("load", extra, self.model.n_dof))
-        if kernel.advance(q, extra):
-            self._fail(
-                f"the step matrix is singular at t = {t_new:g} s; the support state makes "
-                "the model lose stiffness (a divergence speed)"
-            )
-        if not math.isfinite(kernel.tip_value):
-            self._fail(f"the solution turned non-finite at t = {t_new:g} s (step {k})", undo=True)
+        info = kernel.advance(q, extra)
+        if info or not math.isfinite(kernel.tip_value):
+            self._diagnose(info, q, t_star, t_new, k)
         self.t = t_new
         self.n_steps = k
         if last:
             self.status, self.message = "finished", f"reached t_end = {self.t_end:g} s"
-        monitor = self._monitor
-        if monitor is not None and monitor.due(q):
-            event = monitor.check(t_star, q, self.kinematics, self._kinematics)
+        lo, hi, alo, ahi = self._window  # the monitor's, inlined: it is read every step
+        s = q[7] + q[8] + q[9]
+        if not (lo <= s <= hi and alo <= q[13] <= ahi):
+            event = self._monitor.check(t_star, q, self.kinematics, self._kinematics)
+            self._window = self._monitor.window
             if event is not None:
                 self._on_event(event)
+
+    def _diagnose(self, info: int, q, t_star: float, t_new: float, k: int) -> None:
+        """Why a step failed (checked only then, so that a good step costs nothing)."""
+        if not info:  # the kernel flipped to the bad state: go back to the last good one
+            self._kernel._which ^= 1
+        if not math.isfinite(sum(q)):
+            self._fail(
+                f"the motion {type(self.motion).__name__} gives a non-finite support state "
+                f"at t = {t_star:g} s ({_describe(self.kinematics)})"
+            )
+        if info:
+            self._fail(
+                f"the step matrix is singular at t = {t_new:g} s; the support state makes "
+                "the model lose stiffness (a divergence speed)"
+            )
+        self._fail(f"the solution turned non-finite at t = {t_new:g} s (step {k})")
 
     def _on_event(self, event: InstabilityEvent) -> None:
         self.events.append(event)
@@ -418,9 +434,7 @@ class Integrator:
         elif action == "stop":
             self.status, self.message = "stopped", f"stopped on instability: {event.message}"
 
-    def _fail(self, message: str, undo: bool = False) -> None:
-        if undo:  # the kernel flipped to the bad state: go back to the last good one
-            self._kernel._which ^= 1
+    def _fail(self, message: str) -> None:
         self.status, self.message = "failed", message
         raise SimulationError(message, None)
 
@@ -576,18 +590,38 @@ def simulate(
     status, message, error = "completed", "", None
     progress_bar = _Progress(progress, integ.t_end)
     kinematics = integ._kinematics
+    af = integ.af
     try:
         with single_thread(), _quiet():
-            step = integ._step
+            step, record = integ._step, rec.record
+            if every is not None and callback is None:  # the common case, kept lean
+                times, states, kins = rec.t, rec.states, rec.kin  # Recorder.record, inlined
+                while integ.status == "running":
+                    step(None)
+                    k = integ.n_steps
+                    if k % every == 0 or k == n_steps:
+                        kin = integ.kinematics if af == 0.0 else kinematics(integ.t)
+                        j = rec.count
+                        times[j] = integ.t
+                        states[j] = integ._kernel.current
+                        kins += kin[0] + kin[1] + kin[2] + kin[3] + kin[4]
+                        rec.count = j + 1
+                    if (k & 1023) == 0:
+                        progress_bar.update(integ.t)
             while integ.status == "running":
                 t0 = integ.t
                 j = rec.count
                 step(None)
-                rec.after_step(integ.n_steps, n_steps, t0, integ.t, integ, kinematics)
+                k = integ.n_steps
+                if every is None:
+                    rec.after_step(k, n_steps, t0, integ.t, integ, kinematics)
+                elif k % every == 0 or k == n_steps:
+                    kin = integ.kinematics if af == 0.0 else kinematics(integ.t)
+                    record(integ.t, integ.state, kin)
                 if callback is not None and rec.count > j and callback(integ) is False:
                     status, message = "stopped", f"stopped by the callback at t = {integ.t:g} s"
                     break
-                if (integ.n_steps & 1023) == 0:
+                if (k & 1023) == 0:
                     progress_bar.update(integ.t)
         if integ.status == "stopped":
             status, message = "stopped", integ.message
@@ -632,7 +666,7 @@ def _response(integ: Integrator, rec: Recorder, j: int, status: str, message: st
         d=layout.expand(rec.states[:j, 0]),
         d_dot=layout.expand(rec.states[:j, 1]),
         d_ddot=layout.expand(rec.states[:j, 2]),
-        kinematics=rec.kin[:j].reshape(j, 5, 3).copy(),
+        kinematics=rec.kinematics(j),
         status=status,
         message=message,
         warnings=tuple(e.message for e in integ.events),

@@ -98,10 +98,17 @@ class StabilityMonitor:
         self.unstable = False
         self.checks = 0
 
+    @property
+    def window(self) -> tuple[float, float, float, float]:
+        """``(lo, hi, alo, ahi)``: a check is due when ``ω² = q[7] + q[8] + q[9]`` leaves
+        ``[lo, hi]`` or ``Ā_Ox − g_x = q[13]`` leaves ``[alo, ahi]`` (NaN at first: due)."""
+        return (self._lo, self._hi, self._alo, self._ahi)
+
     def due(self, q) -> bool:
         """Whether ``q`` has left the window of the last check."""
+        lo, hi, alo, ahi = self.window
         s = q[7] + q[8] + q[9]
-        return not (self._lo <= s <= self._hi and self._alo <= q[13] <= self._ahi)
+        return not (lo <= s <= hi and alo <= q[13] <= ahi)
 
     def check(self, t_star: float, q, kin, kinematics) -> InstabilityEvent | None:
         """Check at ``t_star`` (motion scalars ``q``, kinematics ``kin``); an event or None.

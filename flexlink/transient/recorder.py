@@ -92,7 +92,7 @@ class Recorder:
             )
         self.t = np.empty(size)
         self.states = np.empty((size, 3, n))
-        self.kin = np.empty((size, 15))
+        self.kin: list[float] = []  # 15 floats per output, flattened (cheaper than rows)
         self.count = 0
         self._next = 0  # index into times_wanted
 
@@ -101,7 +101,7 @@ class Recorder:
         j = self.count
         self.t[j] = t
         self.states[j] = state
-        self.kin[j] = kin[0] + kin[1] + kin[2] + kin[3] + kin[4]
+        self.kin += kin[0] + kin[1] + kin[2] + kin[3] + kin[4]
         self.count = j + 1
         if self.times_wanted is not None:
             self._next += 1
@@ -124,6 +124,10 @@ class Recorder:
                 self.record(
                     tk, _interpolate(integ.previous, integ.state, t0, t1, tk), kinematics(tk)
                 )
+
+    def kinematics(self, j: int) -> np.ndarray:
+        """The first ``j`` outputs' kinematics, ``(j, 5, 3)``."""
+        return np.array(self.kin[: 15 * j], dtype=float).reshape(j, 5, 3)
 
     def trim(self) -> int:
         """Number of outputs kept: all recorded, or the finite prefix."""
