@@ -24,7 +24,13 @@ def positive(name: str, value: float, *, allow_zero: bool = False) -> float:
 
 
 def finite(name: str, value: float) -> float:
-    """Return ``value`` as a float after checking that it is finite."""
+    """Return ``value`` as a float after checking that it is a finite real number (not a bool)."""
+    if isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be a number, got the bool {value!r}")
+    if isinstance(value, (complex, np.complexfloating)):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    if isinstance(value, (str, bytes)):
+        raise ValueError(f"{name} must be a number, not a string; got {value!r}")
     try:
         x = float(value)
     except (TypeError, ValueError):
@@ -32,6 +38,26 @@ def finite(name: str, value: float) -> float:
     if not math.isfinite(x):
         raise ValueError(f"{name} must be finite, got {x!r}")
     return x
+
+
+def poisson(name: str, value: float) -> float:
+    """Return Poisson's ratio ``value`` as a float after checking -1 < value < 0.5."""
+    nu = finite(name, value)
+    if not -1.0 < nu < 0.5:
+        raise ValueError(
+            f"{name} (Poisson's ratio) must lie in (-1, 0.5) for an isotropic material, got {nu!r}"
+        )
+    return nu
+
+
+def flag(name: str, value) -> bool:
+    """Return ``value`` as a bool after checking that it is one (Python or numpy bool).
+
+    A string such as ``"no"`` or a number is refused: ``bool("no")`` is ``True``.
+    """
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
 
 
 def vector3(name: str, value) -> np.ndarray:

@@ -67,12 +67,17 @@ class Material:
         object.__setattr__(self, "E", _checks.positive("Material.E", self.E))
         object.__setattr__(self, "rho", _checks.positive("Material.rho", self.rho))
         if self.nu is not None:
-            nu = _checks.finite("Material.nu", self.nu)
-            if not -1.0 < nu < 0.5:
-                raise ValueError(f"Material.nu must lie in (-1, 0.5), got {nu!r}")
-            object.__setattr__(self, "nu", nu)
+            object.__setattr__(self, "nu", _checks.poisson("Material.nu", self.nu))
         if self.G is not None:
-            object.__setattr__(self, "G", _checks.positive("Material.G", self.G))
+            G = _checks.positive("Material.G", self.G)
+            implied = self.E / (2.0 * G) - 1.0
+            if not implied < 0.5:  # implied > -1 holds for every E, G > 0
+                raise ValueError(
+                    f"Material.G = {G!r} with E = {self.E!r} implies Poisson's ratio "
+                    f"nu = E/(2G) - 1 = {implied:.4g}, outside (-1, 0.5): an isotropic "
+                    f"material needs G > E/3 = {self.E / 3.0:.6g} Pa (check the units of G)"
+                )
+            object.__setattr__(self, "G", G)
         elif self.nu is not None:
             object.__setattr__(self, "G", self.E / (2.0 * (1.0 + self.nu)))
 
@@ -99,7 +104,8 @@ class Section:
         Second moments of area about the section's principal axes ``y`` and
         ``z``, m⁴. ``Iz`` governs bending in the x–y plane (``v``).
     shear_factor : float
-        Timoshenko shear coefficient ``µ`` (both directions), default 5/6.
+        Timoshenko shear coefficient ``µ`` (both directions), in (0, 1], default 5/6
+        (``GA_eff = µGA``; a form factor such as 1.2 is its reciprocal).
     J : float, optional
         St. Venant torsion constant, m⁴ (kept for the torsion extension).
     """
@@ -113,6 +119,12 @@ class Section:
     def __post_init__(self) -> None:
         for name in ("A", "Iy", "Iz", "shear_factor"):
             object.__setattr__(self, name, _checks.positive(f"Section.{name}", getattr(self, name)))
+        if self.shear_factor > 1.0:
+            raise ValueError(
+                f"Section.shear_factor is the shear coefficient µ of GA_eff = µGA and must lie "
+                f"in (0, 1], got {self.shear_factor!r}; a value above 1 is the reciprocal form "
+                f"factor: give 1/{self.shear_factor!r} = {1.0 / self.shear_factor:.6g}"
+            )
         if self.J is not None:
             object.__setattr__(self, "J", _checks.positive("Section.J", self.J))
 
@@ -127,6 +139,7 @@ class Section:
         """
         b = _checks.positive("b", b)
         h = _checks.positive("h", h)
+        nu = None if nu is None else _checks.poisson("nu", nu)
         if shear_factor is None:
             shear_factor = 5.0 / 6.0 if nu is None else _cowper_rectangle(nu)
         a, c = max(b, h), min(b, h)
@@ -143,6 +156,7 @@ class Section:
         ``6(1+ν)/(7+6ν)`` if ``nu`` is given, else 9/10.
         """
         d = _checks.positive("d", d)
+        nu = None if nu is None else _checks.poisson("nu", nu)
         if shear_factor is None:
             shear_factor = 0.9 if nu is None else _cowper_tube(nu, 0.0)
         inertia = math.pi * d**4 / 64.0
@@ -170,6 +184,7 @@ class Section:
                 f"thickness must be < d_outer/2 = {0.5 * d_outer!r} (use Section.circle for a "
                 f"solid bar), got {thickness!r}"
             )
+        nu = _checks.poisson("nu", nu)
         d_inner = d_outer - 2.0 * thickness
         if shear_factor is None:
             shear_factor = _cowper_tube(nu, d_inner / d_outer)
