@@ -23,6 +23,7 @@ import numpy as np
 import scipy.sparse.linalg as spla
 from scipy.linalg import blas, lapack
 
+from .. import _checks
 from ..fe import banded as bd
 from ..fe.dofs import DofMap
 from ..fe.model import BeamModel
@@ -33,6 +34,22 @@ from ..state import SupportState
 STABILITY_TOLERANCE = 1e-8
 #: Largest state-space size solved densely when ``n`` modes are asked for.
 DENSE_LIMIT = 48
+#: Largest state-space size for which a Krylov solve that does not converge
+#: (a shift far from every eigenvalue clusters the shift-inverted spectrum)
+#: falls back to the dense eigensolve instead of ARPACK: 800 x 800 takes 0.4 s.
+DENSE_FALLBACK_LIMIT = 800
+#: ARPACK restarts before giving up (a clustered spectrum otherwise runs for seconds).
+ARPACK_MAXITER = 50
+
+
+class _DefaultCount(int):
+    """The default ``n = 6`` of :func:`modes`: capped at a smaller model's DOF count."""
+
+    def __repr__(self) -> str:
+        return f"{int(self)}"
+
+
+_DEFAULT_N = _DefaultCount(6)
 
 
 @dataclass(frozen=True)
@@ -99,7 +116,7 @@ class Modes:
 def modes(
     model: BeamModel,
     state: SupportState | None = None,
-    n: int | None = 6,
+    n: int | None = _DEFAULT_N,
     *,
     shift: float = 0.0,
     method: str = "auto",
@@ -114,10 +131,16 @@ def modes(
         dropped (Eq. 109); ``omega`` and the axial acceleration (centrifugal
         and motion-induced stiffness, Coriolis) are kept.
     n : int or None
-        Number of modes, lowest first; ``None`` for all ``n_dof`` modes.
+        Number of modes, lowest first; ``None`` for all ``n_dof`` modes. The
+        default, 6, is capped at ``n_dof`` for a model with fewer DOFs (a
+        1-element beam has 5); an explicit ``n`` above ``n_dof`` is an error.
     shift : float
-        Real shift ``σ`` of the shift-invert solve: modes nearest ``σ`` are
-        found (default 0: the lowest).
+        Real shift ``σ`` of the shift-invert solve (a finite real number, 1/s):
+        modes nearest ``σ`` are found (default 0: the lowest). Bending modes
+        have ``λ = ±iω``, so a real shift far above every ``|λ|`` leaves the
+        shift-inverted eigenvalues clustered; the Krylov solve then falls
+        back to the dense one (up to :data:`DENSE_FALLBACK_LIMIT` states) or
+        raises a ``RuntimeError`` naming ``shift``.
     method : {"auto", "sparse", "dense"}
         ``"sparse"``: Arnoldi on the shift-invert operator (ARPACK as the
         fallback); ``"dense"``: full eigensolve of it; ``"auto"`` picks dense
@@ -130,20 +153,33 @@ def modes(
     if not isinstance(model, BeamModel):
         raise ValueError(f"model must be a flexlink.BeamModel, got {type(model).__name__}")
     state = SupportState() if state is None else state
+    if not isinstance(state, SupportState):
+        raise ValueError(
+            f"state must be a flexlink.SupportState or None, got {type(state).__name__}"
+        )
     N = model.n_dof
     if n is None:
         n = N
+    elif n is _DEFAULT_N:
+        n = min(int(n), N)
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= N:
         raise ValueError(
             f"n must be an integer in 1..{N} (the model's DOF count) or None, got {n!r}"
         )
     if method not in ("auto", "sparse", "dense"):
         raise ValueError(f"method must be 'auto', 'sparse' or 'dense', got {method!r}")
-    sigma = float(shift)
+    sigma = _checks.finite("shift", shift)
     M = model.mass_band
-    C = model.damping_band(state)
-    K = model.stiffness_band(state, include_alpha=False)
-    Q = sigma * sigma * M + sigma * C + K if sigma else K
+    with np.errstate(over="ignore", invalid="ignore"):
+        C = model.damping_band(state)
+        K = model.stiffness_band(state, include_alpha=False)
+        Q = sigma * sigma * M + sigma * C + K if sigma else K
+    model.check_finite(state, C=C, K=K)
+    if not np.all(np.isfinite(Q)):
+        raise ValueError(
+            f"shift = {sigma!r} overflows Q(σ) = σ²M + σC + K; use a shift of the order of "
+            "the wanted eigenvalues (rad/s), or the default 0"
+        )
     lu, piv, info = bd.factor(Q)
     if info != 0:  # exactly singular at the shift (a divergence point): move off it
         diag = bd.KL + bd.KU
@@ -155,9 +191,25 @@ def modes(
         if method == "dense" or k >= N or (method == "auto" and 2 * N <= DENSE_LIMIT):
             theta, Z = np.linalg.eig(operator.dense())
         else:
-            theta, Z = _arnoldi(operator.apply, operator.start_vector(), k)
+            try:
+                small = 2 * N <= DENSE_FALLBACK_LIMIT
+                found_k = _arnoldi(operator.apply, operator.start_vector(), k, arpack=not small)
+            except spla.ArpackNoConvergence:
+                raise RuntimeError(
+                    f"the Krylov eigensolve did not converge with shift = {sigma!r}: a "
+                    "real shift far from every eigenvalue clusters the shift-inverted "
+                    "spectrum. Use shift=0 (the lowest modes) or a shift of the order "
+                    "of the wanted |λ|, or method='dense'"
+                ) from None
+            theta, Z = np.linalg.eig(operator.dense()) if found_k is None else found_k
         keep = np.abs(theta) > 0.0
-        found = _collect(sigma + 1.0 / theta[keep], Z[:N, keep], n, model.dofs)
+        lam = sigma + 1.0 / theta[keep]
+        if not np.all(np.isfinite(lam)) or not np.all(np.isfinite(Z)):
+            raise ValueError(
+                "the eigenvalues of this model overflow double precision; check the beam "
+                "(SI units: m, Pa, kg/m³) and the state's omega and acceleration"
+            )
+        found = _collect(lam, Z[:N, keep], n, model.dofs)
         if len(found) == n or k >= N:
             return found
         k += 2  # the k-th and (k+1)-th roots belonged to different modes: ask for more
@@ -187,6 +239,11 @@ class _ShiftInvert:
         self.N = M.shape[0]
         self._M, self._CsM = M, CsM
         self._nM, self._nCsM = (-gamma * M).T, (-CsM).T
+        # The BLAS band product insists on n >= kl + ku + 1 (fewer than 4
+        # elements): small models use dense products instead.
+        self._small = self.N < bd.LDAB
+        if self._small:
+            self._nMd, self._nCsMd = -gamma * bd.to_dense(M), -bd.to_dense(CsM)
         self._lu, self._piv, self._sigma = lu, piv, sigma
         self.gamma = gamma
 
@@ -194,8 +251,13 @@ class _ShiftInvert:
         N, kl, ku = self.N, bd.KL, bd.KU
         # The BLAS/LAPACK wrappers are called directly: at tens of DOFs the
         # argument checks of the convenience functions cost more than the work.
-        rhs = blas.dgbmv(N, N, kl, ku + kl, 1.0, self._nCsM, z[:N])
-        rhs = blas.dgbmv(N, N, kl, ku + kl, 1.0, self._nM, z[N:], beta=1.0, y=rhs, overwrite_y=1)
+        if self._small:
+            rhs = self._nCsMd @ z[:N] + self._nMd @ z[N:]
+        else:
+            rhs = blas.dgbmv(N, N, kl, ku + kl, 1.0, self._nCsM, z[:N])
+            rhs = blas.dgbmv(
+                N, N, kl, ku + kl, 1.0, self._nM, z[N:], beta=1.0, y=rhs, overwrite_y=1
+            )
         a = lapack.dgbtrs(self._lu, kl, ku, rhs, self._piv, overwrite_b=1)[0]
         out = np.empty(2 * N)
         out[:N] = a
@@ -217,7 +279,7 @@ class _ShiftInvert:
         return np.random.default_rng(12345).standard_normal(2 * self.N)
 
 
-def _arnoldi(apply, v0: np.ndarray, k: int, tol: float = 1e-13):
+def _arnoldi(apply, v0: np.ndarray, k: int, tol: float = 1e-13, *, arpack: bool = True):
     """The ``k`` eigenvalues of largest modulus of the operator ``apply``, and eigenvectors.
 
     Plain Arnoldi with classical Gram–Schmidt and a second pass where the
@@ -226,7 +288,9 @@ def _arnoldi(apply, v0: np.ndarray, k: int, tol: float = 1e-13):
     Shift-invert makes the wanted eigenvalues the outermost ones, so a basis
     of about 2.5 k vectors converges them without restarts: at tens of DOFs
     this is several times faster than ARPACK's reverse-communication loop.
-    If it has not converged by ``m_max`` vectors it hands over to ARPACK.
+    If it has not converged by ``m_max`` vectors it hands over to ARPACK
+    (at most :data:`ARPACK_MAXITER` restarts, else ``ArpackNoConvergence``),
+    or returns ``None`` when ``arpack`` is false (the caller goes dense).
     """
     dim = v0.size
     m_max = min(dim - 1, max(6 * k + 20, 80))
@@ -260,8 +324,11 @@ def _arnoldi(apply, v0: np.ndarray, k: int, tol: float = 1e-13):
         if breakdown:
             break
         V[j + 1] = w / beta
+    if not arpack:
+        return None
     op = spla.LinearOperator((dim, dim), matvec=apply, dtype=float)
-    return spla.eigs(op, k=k, which="LM", v0=v0, tol=tol, ncv=min(dim, 3 * k + 10))
+    ncv = min(dim, 3 * k + 10)
+    return spla.eigs(op, k=k, which="LM", v0=v0, tol=tol, ncv=ncv, maxiter=ARPACK_MAXITER)
 
 
 def _collect(lam: np.ndarray, X: np.ndarray, n: int, dofs: DofMap) -> Modes:

@@ -189,12 +189,15 @@ class BeamModel:
         if not isinstance(beam, Beam):
             raise ValueError(f"beam must be a flexlink.Beam, got {beam!r}")
         self.beam = beam
-        self.motion_induced_stiffness = bool(motion_induced_stiffness)
+        self.motion_induced_stiffness = _checks.flag(
+            "motion_induced_stiffness", motion_induced_stiffness
+        )
         self.theory = theory_from_name(beam.theory)
         self.dofs = DofMap(self.theory.dof_names, beam.nodes.size)
         self.n_dof = self.dofs.n_free
         self._assembler = bd.Assembler(self.dofs.element_free_indices(), self.n_dof)
-        el = integrate(beam)
+        with np.errstate(over="ignore", invalid="ignore"):  # reported by _check_beam_finite
+            el = integrate(beam)
         P = el.P
         M_t = P["s", "s"] + P["v", "v"] + P["w", "w"]
         components = {
@@ -234,6 +237,8 @@ class BeamModel:
                 for name in LOAD_COMPONENTS
             ]
         )
+        self._check_beam_finite(el)
+        self._elastic = _ElementElastic.build(self, el.K_e)
         self._flat_stiffness = self.stiffness_stack.reshape(len(STIFFNESS_COMPONENTS), -1)
         self._gyro_flat = self._flat_stiffness[1:4]
         self._phi = shear_parameters(beam)
@@ -244,6 +249,38 @@ class BeamModel:
             f"BeamModel({b.theory}, L={b.length:g} m, {b.n_elements} elements, "
             f"{self.n_dof} DOFs, motion_induced_stiffness={self.motion_induced_stiffness})"
         )
+
+    def _check_beam_finite(self, el) -> None:
+        parts = {
+            "mass": self.mass_band,
+            "stiffness": self.stiffness_stack,
+            "load": self.load_stack,
+        }
+        bad = [name for name, a in parts.items() if not np.all(np.isfinite(a))]
+        if bad:
+            h = np.diff(self.beam.nodes)
+            raise ValueError(
+                f"beam: its {' and '.join(bad)} matrices overflow double precision "
+                f"(element length {h.min():.3g} .. {h.max():.3g} m, stiffness ~ EI/h³); "
+                "give the beam in SI units (m, Pa, kg/m³) and a mesh whose elements are "
+                "not many orders of magnitude shorter than the section is wide"
+            )
+
+    def check_finite(self, state: SupportState, **arrays) -> None:
+        """Raise a ``ValueError`` naming ``state`` if any of ``arrays`` (bands, loads) overflowed.
+
+        A support state far outside double precision (``ω = 1e200`` rad/s squares
+        to infinity) would otherwise surface as a LAPACK error or a NaN result.
+        """
+        bad = [name for name, a in arrays.items() if not np.all(np.isfinite(a))]
+        if bad:
+            raise ValueError(
+                f"state gives non-finite {', '.join(bad)} for this beam (omega = "
+                f"{state.omega.tolist()} rad/s, acceleration = {state.acceleration.tolist()} "
+                f"m/s², alpha = {state.alpha.tolist()} rad/s²): the squares of ω and the "
+                "products with the beam's matrices overflow double precision; check the "
+                "state's units (rad/s, m/s²)"
+            )
 
     # ------------------------------------------------------------------ system
     def _check_state(self, state) -> SupportState:
@@ -293,10 +330,34 @@ class BeamModel:
         )
 
     def static(self, state: SupportState | None = None, load=None) -> np.ndarray:
-        """Static deflection ``K⁻¹ F`` under a (steady) support state and loads, shape (n_dof,)."""
-        state = SupportState() if state is None else state
-        K = self.stiffness_band(state)
-        F = self.force(state)
+        """Static deflection ``K⁻¹ F`` under a (steady) support state and loads, shape (n_dof,).
+
+        Accuracy: the elastic stiffness of an Euler–Bernoulli mesh has a
+        condition number growing as ``n⁴``, so a plain LU solve loses digits
+        with the mesh (a 2000-element cantilever's tip deflection comes out
+        1e-3 off; a textbook assembly does the same). The round-off lies in
+        the assembled entries, whose rows no longer cancel exactly on rigid
+        motions. This solve therefore refines the LU solution with residuals
+        in which ``K_e d`` is computed element by element from each element's
+        deformation relative to the rigid motion of its first node
+        (``K_e = Σ Sₑᵀ kₑ Sₑ``, exact in exact arithmetic). Two to four steps
+        bring the error to round-off level (measured: about 1e-14 of the
+        tip deflection from 100 to 4000 elements, both theories).
+        """
+        state = SupportState() if state is None else self._check_state(state)
+        with np.errstate(over="ignore", invalid="ignore"):
+            c = stiffness_coefficients(
+                state, motion_induced_stiffness=self.motion_induced_stiffness
+            )
+            # K = K_e + (motion part); c[0], K_e's coefficient, is always 1.
+            has_rest = bool(np.any(c[1:]))
+            if has_rest:
+                rest = (c[1:] @ self._flat_stiffness[1:]).reshape(self.n_dof, bd.LDAB)
+                K = self.stiffness_stack[0] + rest
+            else:
+                K = self.stiffness_stack[0]
+            F = self.force(state)
+        self.check_finite(state, K=K, F=F)
         if load is not None:
             F = F + _checks.dof_vector("load", load, self.n_dof)
         lu, piv, info = bd.factor(K)
@@ -305,7 +366,23 @@ class BeamModel:
                 "the stiffness matrix is singular for this support state (a "
                 "divergence speed); no static equilibrium exists"
             )
-        return bd.solve(lu, piv, F)
+        d = bd.solve(lu, piv, F)
+        if self._elastic is None or not np.any(d):
+            return d
+        previous = np.inf
+        for _ in range(MAX_REFINEMENT_STEPS):
+            r = F - self._elastic.apply(d)
+            if has_rest:
+                r -= bd.matvec(rest, d)
+            delta = bd.solve(lu, piv, r)
+            size = np.abs(delta).max()
+            if not size < 0.5 * previous:  # no longer contracting: stop at the best
+                break
+            d = d + delta
+            previous = size
+            if size <= 4.0 * np.finfo(float).eps * np.abs(d).max():
+                break
+        return d
 
     # ------------------------------------------------------------------ loads
     def tip_load(self, s: float = 0.0, v: float = 0.0, w: float = 0.0) -> np.ndarray:
@@ -379,6 +456,56 @@ class BeamModel:
     def mass(self) -> float:
         """Total mass of the beam and its tip mass, kg."""
         return self.beam.mass
+
+
+#: Iterative-refinement steps of :meth:`BeamModel.static` at most (2–4 are used).
+MAX_REFINEMENT_STEPS = 8
+
+
+class _ElementElastic:
+    """``K_e d`` element by element from relative deformations: ``Σ Sₑᵀ kₑ Sₑ d``.
+
+    ``Sₑ d`` is the deformation of element ``e``'s second node relative to
+    the rigid motion of its first (``s₂ − s₁``, ``v₂ − v₁ − hθ_v1``,
+    ``θ_v2 − θ_v1``, ...), and ``kₑ`` the element's second-node block of
+    ``K_e``: the form an element matrix that vanishes on rigid motions takes
+    exactly. Its product loses no digits to the cancellation of large
+    entries that the assembled band suffers (see :meth:`BeamModel.static`).
+    """
+
+    def __init__(self, model: BeamModel, k22: np.ndarray) -> None:
+        names = model.dofs.names
+        self._dofs = model.dofs
+        self._assembler = model._assembler
+        self._k22 = k22
+        self._h = np.diff(model.beam.nodes)[:, None]
+        self._v, self._rv, self._w, self._rw = (model.dofs.local(n) for n in names[1:])
+
+    @classmethod
+    def build(cls, model: BeamModel, K_e: np.ndarray) -> _ElementElastic | None:
+        """The operator, or ``None`` if ``K_e``'s elements do not vanish on rigid motions."""
+        half = K_e.shape[1] // 2
+        op = cls(model, np.ascontiguousarray(K_e[:, half:, half:]))
+        x = np.random.default_rng(7).standard_normal(model.n_dof)
+        ref = bd.matvec(model.stiffness_stack[0], x)
+        # Both sides are one sum of the same products up to rounding: 1e-10 of
+        # the largest entry separates round-off (~1e-16 relative) from a mismatch.
+        if not np.abs(op.apply(x) - ref).max() <= 1e-10 * np.abs(ref).max():
+            return None
+        return op
+
+    def apply(self, d: np.ndarray) -> np.ndarray:
+        de = self._dofs.element_gather(d)
+        half = de.shape[1] // 2
+        a, b = de[:, :half], de[:, half:]
+        u = b - a
+        u[:, [self._v, self._w]] -= self._h * a[:, [self._rv, self._rw]]
+        f = np.einsum("eij,ej->ei", self._k22, u)
+        g = np.empty_like(de)
+        g[:, half:] = f
+        g[:, :half] = -f
+        g[:, [self._rv, self._rw]] -= self._h * f[:, [self._v, self._w]]
+        return self._assembler.vector(g)
 
 
 def _load_values(name: str, p, x: np.ndarray) -> np.ndarray:
