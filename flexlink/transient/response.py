@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import json
+import dataclasses
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,6 +20,7 @@ from ..fe.model import (
     motion_scalars,
     stiffness_map,
 )
+from . import storage
 
 
 class SimulationError(RuntimeError):
@@ -218,26 +219,60 @@ class Response:
         return force, moment
 
     # ---------------------------------------------------------------- saving
-    def save(self, path) -> Path:
-        """Write the response, the beam and the run parameters to a ``.npz`` file."""
-        path = Path(path)
-        if path.suffix != ".npz":
-            path = path.with_suffix(path.suffix + ".npz")
+    def save(self, path, *, fields=None) -> Path:
+        """Write the response, the beam and the run parameters to a ``.npz`` file.
+
+        Parameters
+        ----------
+        path : str or Path
+            Target file; ``.npz`` is appended if missing. Its directory must exist.
+            The file is written to a temporary name and renamed when complete,
+            so an interruption leaves the previous file (or none).
+        fields : sequence of str, optional
+            Histories to store, from :data:`~flexlink.transient.storage`'s
+            ``"d", "d_dot", "d_ddot", "kinematics"`` and any optional array the
+            response holds (e.g. ``"placements"``); default all. ``t``, the
+            beam and the meta are always stored. A field left out loads as
+            ``None`` (methods that need it then cannot be used).
+
+        Returns
+        -------
+        Path
+            The path written.
+
+        The format is ``flexlink.Response/2`` (see :mod:`flexlink.transient.storage`):
+        compressed and bit-exact, read it with :meth:`Response.load`.
+        """
+        available = [n for n in SAVED_FIELDS if getattr(self, n, None) is not None]
+        available += [n for n in OPTIONAL_FIELDS if getattr(self, n, None) is not None]
+        if fields is None:
+            chosen = available
+        else:
+            if isinstance(fields, str):
+                fields = (fields,)
+            try:
+                chosen = list(dict.fromkeys(fields))
+            except TypeError:
+                raise ValueError(
+                    f"fields must be a sequence of field names, got {fields!r}"
+                ) from None
+            bad = [n for n in chosen if n not in available and n != "t"]
+            if bad:
+                raise ValueError(
+                    f"fields: {bad[0]!r} is not a stored history of this response; "
+                    f"choose from {', '.join(map(repr, available))}"
+                )
+            chosen = [n for n in chosen if n != "t"]
+        path = storage.target_path(path)
         beam = self.model.beam
-        arrays = {
-            "t": self.t,
-            "d": self.d,
-            "d_dot": self.d_dot,
-            "d_ddot": self.d_ddot,
-            "kinematics": self.kinematics,
-            "beam_nodes": beam.nodes,
-        }
+        arrays = {"t": self.t}
+        arrays.update({name: getattr(self, name) for name in chosen})
+        arrays["beam_nodes"] = beam.nodes
         for name in ("station", *_PROPERTY_NAMES):
             value = getattr(beam.properties, name)
             if value is not None:
                 arrays[f"beam_{name}"] = np.asarray(value)
         meta = {
-            "format": "flexlink.Response/1",
             "theory": beam.theory,
             "tip_mass": beam.tip_mass,
             "motion_induced_stiffness": self.model.motion_induced_stiffness,
@@ -245,41 +280,98 @@ class Response:
             "message": self.message,
             "warnings": list(self.warnings),
             "info": self.info,
+            "fields": chosen,
+            "records": {
+                name: getattr(self, name)
+                for name in RECORD_FIELDS
+                if getattr(self, name, None) is not None
+            },
         }
-        np.savez_compressed(path, meta=np.array(json.dumps(meta)), **arrays)
-        return path
+        meta = storage.json_safe(meta)
+        encode = {
+            n for n in chosen if n in ("d", "d_dot", "d_ddot", "kinematics", *OPTIONAL_FIELDS)
+        }
+        return storage.write(path, arrays, meta, encode=encode)
 
     @classmethod
     def load(cls, path) -> Response:
-        """Read a file written by :meth:`save`; the model is rebuilt from the stored beam."""
-        path = Path(path)
-        if not path.exists():
-            raise ValueError(f"path {str(path)!r} does not exist")
-        with np.load(path, allow_pickle=False) as f:
-            if "meta" not in f:
-                raise ValueError(f"{str(path)!r} is not a flexlink response file (no 'meta')")
-            meta = json.loads(str(f["meta"]))
-            props = {
-                name: f[f"beam_{name}"]
-                for name in ("station", *_PROPERTY_NAMES)
-                if f"beam_{name}" in f
-            }
-            beam = Beam(
-                properties=SpanProperties(**props),
-                nodes=f["beam_nodes"],
-                theory=meta["theory"],
-                tip_mass=meta["tip_mass"],
+        """Read a file written by :meth:`save` (formats ``flexlink.Response/1`` and ``/2``).
+
+        The model is rebuilt from the stored beam. Histories that were not
+        saved are ``None``. A file that is not a flexlink response, of an
+        unknown format, or damaged gives a ``ValueError`` naming the path.
+        """
+        with storage.Reader(path) as f:
+            meta = f.meta
+            where = repr(str(f.path))
+            try:
+                props = {
+                    name: f.array(f"beam_{name}")
+                    for name in ("station", *_PROPERTY_NAMES)
+                    if f.has(f"beam_{name}")
+                }
+                beam = Beam(
+                    properties=SpanProperties(**props),
+                    nodes=f.array("beam_nodes"),
+                    theory=meta["theory"],
+                    tip_mass=meta["tip_mass"],
+                )
+                model = BeamModel(
+                    beam, motion_induced_stiffness=bool(meta["motion_induced_stiffness"])
+                )
+            except (KeyError, TypeError) as exc:
+                raise storage.FileFormatError(
+                    f"{where} is damaged: its beam cannot be rebuilt (missing {exc})"
+                ) from None
+            except ValueError as exc:
+                if isinstance(exc, storage.FileFormatError):
+                    raise
+                raise storage.FileFormatError(
+                    f"{where} is damaged: its beam cannot be rebuilt ({exc})"
+                ) from None
+            # Format 1 always stored every history: they are all required there.
+            required = f.format != storage.FORMAT
+            t = f.array("t")
+            hist = {name: f.array(name, required=required) for name in SAVED_FIELDS}
+            m = t.shape[0] if t.ndim == 1 else -1
+            expect = {"d": (m, model.n_dof), "d_dot": (m, model.n_dof), "d_ddot": (m, model.n_dof)}
+            expect["kinematics"] = (m, 5, 3)
+            for name, a in hist.items():
+                if a is not None and a.shape != expect[name]:
+                    raise storage.FileFormatError(
+                        f"{where} is damaged: {name} has shape {a.shape}, expected "
+                        f"{expect[name]} ({m} outputs, {model.n_dof} DOFs)"
+                    )
+            own = {fl.name for fl in dataclasses.fields(cls)}
+            extra = {name: f.array(name, required=False) for name in OPTIONAL_FIELDS if name in own}
+            records = meta.get("records", {}) if isinstance(meta.get("records"), dict) else {}
+            extra.update(
+                {
+                    name: tuple(records[name])
+                    for name in RECORD_FIELDS
+                    if name in own and name in records
+                }
             )
-            model = BeamModel(beam, motion_induced_stiffness=meta["motion_induced_stiffness"])
-            return cls(
-                model=model,
-                t=f["t"],
-                d=f["d"],
-                d_dot=f["d_dot"],
-                d_ddot=f["d_ddot"],
-                kinematics=f["kinematics"],
-                status=meta["status"],
-                message=meta["message"],
-                warnings=tuple(meta["warnings"]),
-                info=meta["info"],
-            )
+            try:
+                return cls(
+                    model=model,
+                    t=t,
+                    **hist,
+                    status=meta["status"],
+                    message=meta["message"],
+                    warnings=tuple(meta["warnings"]),
+                    info=meta["info"],
+                    **extra,
+                )
+            except KeyError as exc:
+                raise storage.FileFormatError(
+                    f"{where} is damaged: its meta has no {exc}"
+                ) from None
+
+
+#: Histories :meth:`Response.save` writes by default (``t`` is always written).
+SAVED_FIELDS = ("d", "d_dot", "d_ddot", "kinematics")
+#: Optional arrays of a response, saved when present and loaded as ``None`` when absent.
+OPTIONAL_FIELDS = ("placements",)
+#: Tuples of small JSON-able records kept in the meta (``warnings`` is stored on its own).
+RECORD_FIELDS = ("events",)
