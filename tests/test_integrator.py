@@ -361,7 +361,7 @@ def test_vectorised_placements_equal_the_pointwise_ones():
 def test_events_and_placements_survive_save_and_load(tmp_path):
     # Oracle: the response before saving (the storage is lossless).
     spin = fl.SpinUp([0, 0, 1], omega_final=6.0, ramp_time=15.0)
-    resp = fl.simulate(_conventional(), spin, 8.0, 1e-2, on_instability="ignore")
+    resp = fl.simulate(_conventional(), spin, 12.0, 1e-2, on_instability="ignore")
     assert resp.events and resp.placements is not None
     back = fl.Response.load(resp.save(tmp_path / "run.npz"))
     assert back.events == resp.events
