@@ -48,7 +48,7 @@ def naive(m: fl.BeamModel, motion, t_end: float, h: float) -> np.ndarray:
     s0 = m.system(motion.state(0.0))
     lu, piv, _ = bd.factor(s0.M.data.copy())
     a = bd.solve(lu, piv, s0.F)
-    kl = model.dofs.half_bandwidth
+    kl = m.dofs.half_bandwidth
     for k in range(1, round(t_end / h) + 1):
         S = m.system(motion.state(k * h))
         A = S.M.data + 0.5 * h * S.C.data + 0.25 * h * h * S.K.data

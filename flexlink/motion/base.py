@@ -164,6 +164,22 @@ def checked_kinematics(motion, t: float) -> Kinematics:
     what was wrong.
     """
     kin = motion.kinematics(t)
+    # Fast path (it runs every step): five 3-tuples of finite numbers pass as they are.
+    if type(kin) is tuple and len(kin) == 5:
+        v, w, a, al, g = kin
+        if (
+            type(v) is tuple
+            and type(w) is tuple
+            and type(a) is tuple
+            and type(al) is tuple
+            and type(g) is tuple
+            and len(v) == len(w) == len(a) == len(al) == len(g) == 3
+        ):
+            try:
+                if math.isfinite(sum(v + w + a + al + g)):
+                    return kin
+            except TypeError:
+                pass  # not numbers: the checks below name the culprit
     head = (
         f"{type(motion).__name__}.kinematics({t:g}) must return 5 vectors "
         "(V_O, omega, A_O, alpha, g) of 3 floats each; got"
