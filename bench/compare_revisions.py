@@ -47,7 +47,9 @@ cases = {
     "Kane spin-up, 16 el, dt 1e-3, 20 s": (kane(16), spin, 20.0, 1e-3, {}),
     "Kane spin-up, 16 el, dt 1e-2, 20 s": (kane(16), spin, 20.0, 1e-2, {}),
     "3D Timoshenko, 20 el, general motion": (timo(20), Wobble(), 2.0, 1e-4, {"output_every": 100}),
-    "3D Timoshenko, 100 el, general motion": (timo(100), Wobble(), 0.5, 1e-4, {"output_every": 100}),
+    "3D Timoshenko, 100 el, general motion": (
+        timo(100), Wobble(), 0.5, 1e-4, {"output_every": 100}
+    ),
     "README quick start (20 el, 20 s)": (timo(20, 10.0), spin, 20.0, 1e-3, {}),
 }
 out = {}

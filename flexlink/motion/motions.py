@@ -264,11 +264,8 @@ def _ramp_integral(u: np.ndarray) -> np.ndarray:
 def _ramp(u: float) -> tuple[float, float, float]:
     """Smooth ramp ``f(u) = u − sin(2πu)/2π`` on [0, 1]: value, slope, integral."""
     k = 2.0 * math.pi
-    return (
-        u - math.sin(k * u) / k,
-        1.0 - math.cos(k * u),
-        0.5 * u * u + (math.cos(k * u) - 1.0) / (k * k),
-    )
+    c = math.cos(k * u)
+    return (u - math.sin(k * u) / k, 1.0 - c, 0.5 * u * u + (c - 1.0) / (k * k))
 
 
 class SpinUp(AxisRotation):

@@ -210,6 +210,7 @@ class Integrator:
         self.kinematics = kin0
         self._q = motion_scalars(kin0)
         self._steady_from = math.inf
+        self._is_steady = mot.is_steady
         self._monitor = StabilityMonitor(model, problem) if check_stability else None
         self._window = self._monitor.window if check_stability else _NEVER
         self._last_step = self._n_total if self._n_total is not None else math.inf
@@ -375,7 +376,7 @@ class Integrator:
             except ValueError as err:
                 self._fail(str(err))
             q = motion_scalars(kin)
-            if self.motion.is_steady(t_star):
+            if self._is_steady(t_star):
                 self._steady_from = t_star
             # an in-plane motion keeps ω_x, ω_y, α_x, α_y and A_z zero (the other
             # out-of-plane scalars are products of these)
