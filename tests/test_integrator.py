@@ -367,3 +367,18 @@ def test_events_and_placements_survive_save_and_load(tmp_path):
     assert back.events == resp.events
     np.testing.assert_array_equal(back.placements, resp.placements)
     assert isinstance(back.events[0], fl.InstabilityEvent)
+
+
+def test_large_euler_bernoulli_models_warn_about_round_off_in_modes():
+    # Oracle: the measured round-off of ω₁ (docs/theory.md, "Numerical conditioning"):
+    # below 1e-6 up to 400 elements, above it from there; static() refines it away.
+    def model(n):
+        beam = fl.Beam.from_table([0, 10.0], EA=2.8e7, EI_y=1.4e4, EI_z=1.4e4, rhoA=1.2,
+                                  rhoI_y=0.0, rhoI_z=0.0, n_elements=n)  # fmt: skip
+        return fl.BeamModel(beam)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fl.modes(model(400), n=1)
+    with pytest.warns(RuntimeWarning, match="round-off"):
+        fl.modes(model(401), n=1)

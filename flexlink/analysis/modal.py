@@ -17,6 +17,7 @@ grows in time (divergence when its frequency is 0, flutter otherwise).
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -155,6 +156,7 @@ def modes(
     if not isinstance(model, BeamModel):
         raise ValueError(f"model must be a flexlink.BeamModel, got {type(model).__name__}")
     state = SupportState() if state is None else state
+    _warn_conditioning(model)
     if not isinstance(state, SupportState):
         raise ValueError(
             f"state must be a flexlink.SupportState or None, got {type(state).__name__}"
@@ -215,6 +217,25 @@ def modes(
         if len(found) == n or k >= N:
             return found
         k += 2  # the k-th and (k+1)-th roots belonged to different modes: ask for more
+
+
+#: Euler–Bernoulli element count past which the n⁴ conditioning of K costs
+#: frequencies more than 1e-6 (measured: 4e-7 at 400 elements, 6e-6 at 600, 7e-4
+#: at 2000; docs/theory.md, "Numerical conditioning").
+EB_ELEMENT_LIMIT = 400
+
+
+def _warn_conditioning(model: BeamModel) -> None:
+    n = model.beam.n_elements
+    if model.theory.name == "euler-bernoulli" and n > EB_ELEMENT_LIMIT:
+        warnings.warn(
+            f"modes: an Euler-Bernoulli model of {n} elements loses digits to round-off "
+            f"(past {EB_ELEMENT_LIMIT} elements the frequencies carry more than 1e-6 of it, "
+            "7e-4 at 2000); 40 elements already converge the lowest modes to 1e-6, or use "
+            "theory='timoshenko', which is well conditioned",
+            RuntimeWarning,
+            stacklevel=3,
+        )
 
 
 def _frequency_scale(M, K, lu, piv) -> float:
