@@ -382,3 +382,30 @@ def test_large_euler_bernoulli_models_warn_about_round_off_in_modes():
         fl.modes(model(400), n=1)
     with pytest.warns(RuntimeWarning, match="round-off"):
         fl.modes(model(401), n=1)
+
+
+def test_an_object_with_state_keeps_its_own_protocol_answers():
+    # Oracle: the wrapped object's declarations (in_plane, is_steady, placement) are
+    # what the run uses; a bare SupportState about z is steady and in-plane.
+    model = kane(4)
+    rot = fl.ConstantRotation([0, 0, 1], 2.0)
+
+    class Wrapper:  # not a flexlink.Motion
+        def state(self, t):
+            return rot.state(t)
+
+        def in_plane(self):
+            return True
+
+        def is_steady(self, t):
+            return True
+
+        def placement(self, t):
+            return rot.placement(t)
+
+    r = fl.simulate(model, Wrapper(), 0.5, 1e-2)
+    assert r.info["in_plane"] and r.info["factorizations"] == 1
+    np.testing.assert_allclose(r.placements, rot.placements(r.t), atol=1e-15)
+    c = fl.simulate(model, fl.SupportState(omega=[0, 0, 2.0]), 0.5, 1e-2)
+    assert c.info["in_plane"] and c.info["factorizations"] == 1
+    np.testing.assert_allclose(c.d, r.d, rtol=0, atol=1e-12 * np.abs(r.d).max())

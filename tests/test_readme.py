@@ -1,10 +1,14 @@
-"""The README's quick start runs as printed (oracle: it must not raise, and its
-response must be the documented one)."""
+"""The README's examples run as printed (oracle: they must not raise, and the quick
+start's response must be the documented one)."""
 
 import re
 from pathlib import Path
 
 README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def _blocks():
+    return re.findall(r"```python\n(.*?)```", README.read_text(), re.S)
 
 
 def test_quick_start_runs(tmp_path, monkeypatch):
@@ -15,3 +19,11 @@ def test_quick_start_runs(tmp_path, monkeypatch):
     resp = ns["resp"]
     assert resp.status == "completed" and resp.t[-1] == 20.0
     assert (tmp_path / "run.npz").exists()
+
+
+def test_every_readme_example_runs(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    blocks = _blocks()
+    assert len(blocks) >= 2
+    for k, code in enumerate(blocks):
+        exec(compile(code, f"README block {k}", "exec"), {})

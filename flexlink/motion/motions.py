@@ -434,14 +434,56 @@ class _StateMotion(Motion):
         p = getattr(self.obj, "params", None)
         return jsonable(p()) if callable(p) else {"type": type(self.obj).__name__}
 
+    # The wrapped object's own answers to the rest of the protocol, where it has them.
+    def in_plane(self) -> bool:
+        f = getattr(self.obj, "in_plane", None)
+        return bool(f()) if callable(f) else False
+
+    def is_steady(self, t: float) -> bool:
+        f = getattr(self.obj, "is_steady", None)
+        return bool(f(t)) if callable(f) else False
+
+    def placement(self, t: float):
+        f = getattr(self.obj, "placement", None)
+        return f(t) if callable(f) else None
+
+
+class _ConstantState(Motion):
+    """A bare :class:`SupportState` as a motion: steady, in-plane when the state is."""
+
+    trusted = True
+
+    def __init__(self, state: SupportState) -> None:
+        self.state_ = state
+        self._kin = tuple(
+            _vec(x) for x in (state.velocity, state.omega, state.acceleration, state.alpha,
+                              state.gravity)
+        )  # fmt: skip
+
+    def kinematics(self, t: float) -> Kinematics:
+        return self._kin
+
+    def is_steady(self, t: float) -> bool:
+        return True
+
+    def in_plane(self) -> bool:
+        _, w, a, al, g = self._kin
+        return not (w[0] or w[1] or al[0] or al[1] or a[2] or g[2])
+
+    def params(self) -> dict:
+        names = ("velocity", "omega", "acceleration", "alpha", "gravity")
+        return {
+            "type": "SupportState",
+            **{n: list(x) for n, x in zip(names, self._kin, strict=True)},
+        }
+
 
 def as_motion(motion) -> Motion:
     """Accept a :class:`Motion`, any object with ``state(t)``, a callable, or a SupportState."""
     if isinstance(motion, Motion):
         return motion
     if isinstance(motion, SupportState):
-        s = motion
-        return FunctionMotion(lambda t: s)
+        return _ConstantState(motion)
     if callable(getattr(motion, "state", None)):
         return _StateMotion(motion)
     if callable(motion):
