@@ -19,6 +19,7 @@ Run:  PYTHONPATH=$PWD python bench/motions.py
 
 from __future__ import annotations
 
+import time
 import timeit
 
 import numpy as np
@@ -74,6 +75,28 @@ def main() -> None:
     print(f"{'ratio Tabulated(velocity) / SpinUp':46s} {vel_us / spin_us:8.2f}")
     print(f"{'ratio Tabulated(position, gravity) / SpinUp':46s} {pos_us / spin_us:8.2f}")
     print(f"{'ratio Tabulated(position, gravity) / SpinUp(g)':46s} {pos_us / spin_g_us:8.2f}")
+    # The figure is per integrator step: the same beam driven by each motion.
+    beam = fl.Beam.from_table(
+        [0.0, 10.0], EA=2.8e7, EI_y=1.4e4, EI_z=1.4e4, rhoA=1.2, rhoI_y=0.0, rhoI_z=0.0,
+        n_elements=16,
+    )  # fmt: skip
+    model = fl.BeamModel(beam)
+    steps = {}
+    for name, motion in (("SpinUp", spin_g), ("Tabulated (position, gravity)", tab_p),
+                         ("Tabulated (velocity)", tab_v)):  # fmt: skip
+        fl.simulate(model, motion, 0.05, 1e-3)
+        best = min(_timed(lambda m=motion: fl.simulate(model, m, 6.0, 1e-3)) for _ in range(5))
+        steps[name] = best / 6000 * 1e6
+        print(f"{'step with ' + name:46s} {steps[name]:8.2f} µs/step")
+    for name in ("Tabulated (position, gravity)", "Tabulated (velocity)"):
+        ratio = steps[name] / steps["SpinUp"]
+        print(f"{'ratio step ' + name + ' / SpinUp':46s} {ratio:8.2f}  (target <= 2)")
+
+
+def _timed(f) -> float:
+    t0 = time.perf_counter()
+    f()
+    return time.perf_counter() - t0
 
 
 if __name__ == "__main__":

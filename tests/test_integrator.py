@@ -343,6 +343,15 @@ def test_a_users_motion_that_returns_the_wrong_thing_is_named():
     np.testing.assert_allclose(err.value.response.t, [0.0, 0.1, 0.2, 0.3, 0.4])
 
 
+def _tabulated(velocity: bool):
+    spin = fl.SpinUp([0, 0.3, 1], omega_final=6.0, ramp_time=2.0, hub_radius=0.5)
+    ts = np.linspace(0.0, 3.0, 31)
+    omega = np.array([spin.kinematics(x)[1] for x in ts])
+    if velocity:
+        return fl.Tabulated(ts, omega, velocity=np.array([spin.kinematics(x)[0] for x in ts]))
+    return fl.Tabulated(ts, omega, position=np.array([spin.placement(x)[:3, 3] for x in ts]))
+
+
 def test_vectorised_placements_equal_the_pointwise_ones():
     # Oracle: Motion.placement(t) one time at a time (itself checked against finite
     # differences of ω and V_O in test_motion.py), before, inside and after the ramps.
@@ -353,6 +362,8 @@ def test_vectorised_placements_equal_the_pointwise_ones():
         fl.ConstantRotation([0.2, 1.0, 0.1], 2.0, hub_radius=1.0),
         fl.SpinUpDown([0, 0, 1], 3.0, 1.0, 2.5),
         fl.Fixed(orientation=R0, position=[0.5, 0, 0]),
+        _tabulated(velocity=True),
+        _tabulated(velocity=False),
     ):
         one = np.stack([m.placement(float(x)) for x in t])
         np.testing.assert_allclose(m.placements(t), one, rtol=0, atol=1e-12)

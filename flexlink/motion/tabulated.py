@@ -339,12 +339,49 @@ class Tabulated(Motion):
         p = path if isinstance(path, np.ndarray) else path(self._knots[k] + s)
         return _homogeneous(R, p)
 
+    def placements(self, times) -> np.ndarray:
+        """:meth:`placement` at an array of times, vectorised, shape ``(m, 4, 4)``."""
+        t = np.clip(np.asarray(times, dtype=float).reshape(-1), self._t0, self._t1)
+        knots = np.asarray(self._knots)
+        k = np.clip(np.searchsorted(knots, t, side="right") - 1, 0, self._last)
+        s = t - knots[k]
+        rot = np.asarray(self._rot)[k]  # (m, 4): unit axis, rate
+        n, angle = rot[:, :3], rot[:, 3] * s
+        K = np.zeros((t.size, 3, 3))
+        K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -n[:, 2], n[:, 1], -n[:, 0]
+        K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = n[:, 2], -n[:, 1], n[:, 0]
+        a = angle[:, None, None]
+        step = np.eye(3) + np.sin(a) * K + (1.0 - np.cos(a)) * (K @ K)  # Rodrigues
+        out = np.zeros((t.size, 4, 4))
+        out[:, :3, :3] = self._Rk[k] @ step
+        path = self._path
+        out[:, :3, 3] = path if isinstance(path, np.ndarray) else path(t)
+        out[:, 3, 3] = 1.0
+        return out
+
     def in_plane(self) -> bool:
+        """ω along b-z at every sample, and the root's acceleration and gravity in b's x–y plane.
+
+        With ω ∥ z_b the axis z_b is fixed in the world (the orientation samples
+        must say so too); gravity must be normal to it, and position data must
+        keep a constant height along it (then Ā_O = Rᵀ p̈ has no z part).
+        """
         w = self.omega_samples
-        flat = not np.any(w[:, :2]) and not np.any(self.gravity_world)
+        if np.any(w[:, :2]):
+            return False
+        z = self.orientation_samples[:, :, 2]  # b's z axis in the world, per sample
+        if np.abs(z - z[0]).max() > 1e-12:
+            return False
+        g = self.gravity_world
+        if abs(float(z[0] @ g)) > 1e-12 * max(float(np.linalg.norm(g)), 1e-300):
+            return False
         if self.velocity_samples is not None:
-            return flat and not np.any(self.velocity_samples[:, 2])
-        return flat and self.position_samples is None
+            return not np.any(self.velocity_samples[:, 2])
+        if self.position_samples is not None:
+            height = self.position_samples @ z[0]
+            scale = max(float(np.abs(self.position_samples).max()), 1.0)
+            return float(np.ptp(height)) <= 1e-12 * scale
+        return True
 
     def is_steady(self, t: float) -> bool:
         """True after the last sample, where the motion holds its end values."""
