@@ -200,6 +200,7 @@ class Integrator:
 
         self._kernel_for = kernel_for
         self._kernel = kernel_for(h)
+        self._lag = self.af * h  # t* = t_{n+1} − α_f h
         self._kernel.set_state(layout.restrict(d0), layout.restrict(v0), layout.restrict(a0))
         self._spent_factorizations = 0
         self.t = 0.0
@@ -367,9 +368,10 @@ class Integrator:
                 short.set_state(*kernel.current)
                 self._spent_factorizations += kernel.factorizations
                 self._kernel = kernel = short
+            t_star = t_new - self.af * kernel.h
         else:
             t_new = k * self.dt
-        t_star = t_new - self.af * kernel.h
+            t_star = t_new - self._lag
         if t_star < self._steady_from:
             try:
                 kin = self._kinematics(t_star)
