@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..fe import banded as bd
-from ..fe.model import BeamModel, components, load_map, stiffness_map
+from ..fe.model import SKEW_COMPONENTS, BeamModel, components, load_map, stiffness_map
 from .reactions import dof_rows, kinematics_array, scalars
 
 
@@ -68,11 +68,11 @@ def energies(model: BeamModel, kinematics, d, d_dot) -> Energies:
     load = -np.einsum("ti,ti->t", (q @ load_map().T) @ model.load_stack, d)
     q[:, 4:7] = 0.0  # α terms are skew: no energy
     on = 1.0 if model.motion_induced_stiffness else 0.0
-    coef = q @ stiffness_map(on).T  # (m, 13)
+    coef = q @ stiffness_map(on).T  # (m, n_components)
     comps = components(model)
-    quad = np.empty((m, 13))
-    for c in range(13):
-        if c in (2, 3, 4):  # skew G: zero quadratic form
+    quad = np.empty((m, comps.shape[0]))
+    for c in range(comps.shape[0]):
+        if c in SKEW_COMPONENTS:  # skew: zero quadratic form
             quad[:, c] = 0.0
             continue
         A = bd.to_sparse(comps[c])

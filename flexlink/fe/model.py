@@ -43,6 +43,8 @@ STIFFNESS_COMPONENTS = (
     "K_N1",
     "K_N2",
 )
+#: Rows of :attr:`BeamModel.components` (``[M, *STIFFNESS_COMPONENTS]``) that are skew.
+SKEW_COMPONENTS = (2, 3, 4)
 #: Order of the load components in :attr:`BeamModel.load_stack`.
 LOAD_COMPONENTS = ("f0_s", "f0_v", "f0_w", "f1_s", "f1_v", "f1_w")
 
@@ -418,8 +420,8 @@ class BeamModel:
 
     def damping_band(self, state: SupportState) -> np.ndarray:
         """Gyroscopic ``C = 2 Σ ωᵢ Gᵢ`` for ``state`` as a band ``(n_dof, ldab)`` (skew)."""
-        w = 2.0 * self._check_state(state).omega
-        return (w @ self.components[2:5].reshape(3, -1)).reshape(self.n_dof, self.ldab)
+        c = gyro_map() @ np.array(state_scalars(self._check_state(state)))
+        return (c @ self.components.reshape(c.size, -1)).reshape(self.n_dof, self.ldab)
 
     def force(self, state: SupportState) -> np.ndarray:
         """Load vector ``F`` of the rigid motion for ``state``, shape ``(n_dof,)``."""

@@ -161,7 +161,9 @@ def fold_scheme(
     vt_ = np.array([0.0, 1.0, (1.0 - g) * h])
     xM = (1.0 - am) / (b * h * h) * dt_ - np.array([0.0, 0.0, am])
     xC = (1.0 - af) * (vt_ - g / (b * h) * dt_) + np.array([0.0, af, 0.0])
-    blocks = [P.comps[0]] + [-2.0 * P.comps[2 + i] for i in P.axes]
+    # −C x_C per axis: C's coefficient of ω_i, from the gyroscopic map (−2Gᵢ today)
+    G = gyro_map()
+    blocks = [P.comps[0]] + [-np.tensordot(G[:, 1 + i], P.comps, axes=(0, 0)) for i in P.axes]
     tail = ["1"] + [1 + i for i in P.axes]  # rhs coefficient of each block's product
     if b_R:
         blocks.append(-b_R * P.comps[1])
