@@ -80,3 +80,31 @@ __all__ = [
     "root_wrench",
 ]
 __version__ = "0.1.0"
+
+#: Names of the Pinocchio layer, imported on first use (``import flexlink`` needs no pinocchio).
+_ENGINE = {
+    "robots": ("flexlink.engine.robots", None),
+    "FlexibleRobot": ("flexlink.engine.robot", "FlexibleRobot"),
+    "FlexibleLink": ("flexlink.engine.robot", "FlexibleLink"),
+    "simulate_robot": ("flexlink.engine.simulate", "simulate_robot"),
+    "RobotResult": ("flexlink.engine.simulate", "RobotResult"),
+    "joint_torques": ("flexlink.engine.torques", "joint_torques"),
+    "PinocchioMotion": ("flexlink.engine.motion", "PinocchioMotion"),
+    "JointTrajectory": ("flexlink.engine.trajectory", "JointTrajectory"),
+}
+
+
+def __getattr__(name):
+    if name in _ENGINE:
+        import importlib
+
+        module, attr = _ENGINE[name]
+        mod = importlib.import_module(module)
+        value = mod if attr is None else getattr(mod, attr)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'flexlink' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(list(globals()) + list(_ENGINE))

@@ -101,3 +101,21 @@ def test_import_flexlink_needs_neither_pinocchio_nor_meshcat():
         [sys.executable, "-c", code], capture_output=True, text=True, cwd=PACKAGE.parent
     )
     assert done.returncode == 0, done.stdout + done.stderr
+
+
+def test_the_wheel_lists_every_package():
+    # Oracle: the source tree. pyproject.toml names the packages explicitly (robots/ is
+    # mapped to flexlink.robots), so a new package must be added there to be installed.
+    import tomllib
+
+    root = PACKAGE.parent
+    listed = set(
+        tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"]
+    )
+    found = {
+        "flexlink" + "".join("." + p for p in d.relative_to(PACKAGE).parts)
+        for d in [PACKAGE, *PACKAGE.rglob("*")]
+        if d.is_dir() and (d / "__init__.py").exists()
+    }
+    assert found | {"flexlink.robots"} == listed
+    assert (root / "robots" / "__init__.py").exists()

@@ -1,0 +1,454 @@
+"""Robots with flexible links: a Pinocchio model, its visuals, and the links flexlink carries.
+
+A :class:`FlexibleRobot` is a Pinocchio model (rigid bodies and joints, built
+from a URDF) plus :class:`FlexibleLink` entries: for each flexible link, the
+frame that carries its root, the placement of the beam's root frame ``b`` in
+that frame (``fMb``: the beam lies along ``b``-x), its :class:`~flexlink.Beam`
+and the rigid link of the URDF it stands for (drawn only when rigid).
+
+A robot file is a TOML document beside its URDF (the shipped ones are in
+``robots/``)::
+
+    name = "planar_two_link"
+    urdf = "planar_two_link.urdf"      # or "example-robot-data:ur_description/urdf/ur5_robot.urdf"
+
+    [defaults]                         # optional: keys shared by every link
+    theory = "timoshenko"
+
+    [[links]]
+    name = "forearm"
+    frame = "forearm"                  # a frame of the URDF model
+    replaces = "forearm"               # optional: the rigid stand-in it replaces
+    theory = "euler-bernoulli"         # or "timoshenko"
+    n_elements = 12
+    length = 0.8
+    root = { xyz = [0, 0, 0], rpy_deg = [0, 0, 0] }
+    # or root = { azimuth_deg =, hub_radius =, precone_deg =, pitch_deg = } on a hub
+    material = { E = 70e9, rho = 2700.0, G = 26e9 }      # with one section:
+    section = { rectangle = [0.004, 0.02] }
+    # (or { A =, Iy =, Iz = }, { circle = d }, { tube = [d, t] })
+    # or [links.table] station = [...], EA = ..., EI_y = ..., rhoA = ..., ...
+    [links.payload]                    # optional tip body
+    mass = 0.2
+    offset = [0, 0, 0]                 # m, from the tip, in b
+    inertia = [[...], [...], [...]]    # kg m², about its centre, in b
+
+Units are SI; angles are degrees where the key says ``_deg``. Every key is
+checked: an unknown or missing one raises a ``ValueError`` naming its path
+(``links[1].section.radius``).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .. import _checks
+from ..beam import Beam, Material, Section, TipBody
+from ..fe.model import BeamModel
+from ._pin import pinocchio
+
+#: Keys a link may have (and their meaning is documented in the module docstring).
+LINK_KEYS = {
+    "name",
+    "frame",
+    "replaces",
+    "theory",
+    "n_elements",
+    "length",
+    "root",
+    "material",
+    "section",
+    "table",
+    "payload",
+    "motion_induced_stiffness",
+}
+ROBOT_KEYS = {"name", "description", "urdf", "free_flyer", "defaults", "links"}
+MATERIAL_KEYS = {"E", "rho", "G", "nu"}
+SECTION_KEYS = {"A", "Iy", "Iz", "shear_factor", "J", "rectangle", "circle", "tube", "nu"}
+TABLE_KEYS = {"station", "EA", "EI_y", "EI_z", "rhoA", "rhoI_y", "rhoI_z", "GA_y", "GA_z", "E"}
+PAYLOAD_KEYS = {"mass", "offset", "inertia"}
+ROOT_KEYS = {"xyz", "rpy_deg", "azimuth_deg", "hub_radius", "precone_deg", "pitch_deg"}
+
+
+@dataclass(frozen=True)
+class FlexibleLink:
+    """One flexible link of a :class:`FlexibleRobot`.
+
+    Attributes
+    ----------
+    name : str
+    frame : str
+        The Pinocchio frame that carries the beam's root.
+    root_placement : ndarray, shape (4, 4)
+        ``fMb``: the beam's root frame in that frame.
+    beam : Beam
+    model : BeamModel
+        The beam's finite-element model (its tip body includes the payload).
+    replaces : str or None
+        The rigid link of the URDF this beam stands for.
+    payload : TipBody or None
+        The payload declared for the link (without the frozen downstream bodies).
+    """
+
+    name: str
+    frame: str
+    root_placement: np.ndarray
+    beam: Beam
+    model: BeamModel
+    replaces: str | None = None
+    payload: TipBody | None = None
+    info: dict = field(default_factory=dict, compare=False)
+
+    @property
+    def length(self) -> float:
+        return self.beam.length
+
+
+class FlexibleRobot:
+    """A Pinocchio model with flexible links.
+
+    Parameters
+    ----------
+    model : pinocchio.Model
+    links : sequence of FlexibleLink
+    visual_model, collision_model : pinocchio.GeometryModel, optional
+    name : str, optional
+    """
+
+    def __init__(self, model, links, *, visual_model=None, collision_model=None, name=None):
+        pin = pinocchio()
+        if not isinstance(model, pin.Model):
+            raise ValueError(f"model must be a pinocchio.Model, got {type(model).__name__}")
+        self.model = model
+        self.visual_model = visual_model
+        self.collision_model = collision_model
+        self.name = name or model.name
+        links = tuple(links)
+        names = [lk.name for lk in links]
+        if len(set(names)) != len(names):
+            raise ValueError(f"links must have distinct names, got {names}")
+        for lk in links:
+            if not isinstance(lk, FlexibleLink):
+                raise ValueError(f"links must be FlexibleLink objects, got {type(lk).__name__}")
+            frame_id(model, lk.frame, f"link {lk.name!r}: frame")
+        depth = {lk.name: _joint_depth(model, self.parent_joint(lk)) for lk in links}
+        self.links = tuple(sorted(links, key=lambda lk: depth[lk.name]))
+
+    def __repr__(self) -> str:
+        names = ", ".join(lk.name for lk in self.links)
+        return (
+            f"FlexibleRobot({self.name!r}, nq={self.model.nq}, nv={self.model.nv}, "
+            f"flexible links: {names})"
+        )
+
+    def link(self, name: str) -> FlexibleLink:
+        """The flexible link called ``name``."""
+        for lk in self.links:
+            if lk.name == name:
+                return lk
+        raise ValueError(
+            f"robot {self.name!r} has no flexible link {name!r}; its links are "
+            f"{[lk.name for lk in self.links]}"
+        )
+
+    def parent_joint(self, link: FlexibleLink | str) -> int:
+        """Id of the joint whose body carries ``link``'s root."""
+        lk = self.link(link) if isinstance(link, str) else link
+        return int(self.model.frames[frame_id(self.model, lk.frame)].parentJoint)
+
+    def neutral(self) -> np.ndarray:
+        """Pinocchio's neutral configuration, shape (nq,)."""
+        return np.asarray(pinocchio().neutral(self.model))
+
+    # ----------------------------------------------------------- building
+    @classmethod
+    def from_urdf(cls, urdf, links, *, package_dirs=None, free_flyer=False, name=None):
+        """Build from a URDF file and link specifications.
+
+        Parameters
+        ----------
+        urdf : str or Path
+            The URDF file.
+        links : sequence of dict
+            One dict per flexible link, with the keys of a robot file's
+            ``[[links]]`` table (module docstring).
+        package_dirs : sequence of str, optional
+            Where ``package://`` meshes are looked up.
+        free_flyer : bool
+            Give the model a free-flyer root joint (a flying base).
+        """
+        model, collision, visual = _build_urdf(urdf, package_dirs, free_flyer)
+        specs = [_check_link_spec(spec, f"links[{k}]") for k, spec in enumerate(links)]
+        built = [_build_link(model, spec, f"links[{k}]") for k, spec in enumerate(specs)]
+        return cls(model, built, visual_model=visual, collision_model=collision, name=name)
+
+    @classmethod
+    def from_toml(cls, path) -> FlexibleRobot:
+        """Build from a robot file (TOML; see the module docstring)."""
+        path = Path(path)
+        if not path.is_file():
+            raise ValueError(f"robot file {str(path)!r} does not exist")
+        try:
+            doc = tomllib.loads(path.read_text())
+        except tomllib.TOMLDecodeError as err:
+            raise ValueError(f"robot file {str(path)!r} is not valid TOML: {err}") from None
+        _unknown(doc, ROBOT_KEYS, "")
+        for key in ("urdf", "links"):
+            if key not in doc:
+                raise ValueError(f"robot file {str(path)!r}: missing key {key!r}")
+        if not isinstance(doc["links"], list) or not doc["links"]:
+            raise ValueError(f"robot file {str(path)!r}: links must be a non-empty [[links]] list")
+        defaults = doc.get("defaults", {})
+        _unknown(defaults, LINK_KEYS - {"name"}, "defaults")
+        urdf, package_dirs = _resolve_urdf(str(doc["urdf"]), path.parent)
+        specs = [{**defaults, **spec} for spec in doc["links"]]
+        robot = cls.from_urdf(
+            urdf,
+            specs,
+            package_dirs=package_dirs,
+            free_flyer=bool(doc.get("free_flyer", False)),
+            name=doc.get("name", path.stem),
+        )
+        robot.source = path
+        robot.description = doc.get("description", "")
+        return robot
+
+
+# ------------------------------------------------------------------ helpers
+def frame_id(model, frame, what: str = "frame") -> int:
+    """Id of a frame given by name or id; a ValueError naming close names otherwise."""
+    if isinstance(frame, int | np.integer) and not isinstance(frame, bool):
+        if not 0 <= int(frame) < model.nframes:
+            raise ValueError(f"{what} id {frame} is out of range (the model has {model.nframes})")
+        return int(frame)
+    if not isinstance(frame, str):
+        raise ValueError(f"{what} must be a frame name or id, got {frame!r}")
+    if not model.existFrame(frame):
+        import difflib
+
+        names = [f.name for f in model.frames]
+        close = difflib.get_close_matches(frame, names, n=5, cutoff=0.4) or names[:8]
+        raise ValueError(
+            f"{what} {frame!r} does not exist in the model {model.name!r}; close names: "
+            f"{', '.join(close)}"
+        )
+    return int(model.getFrameId(frame))
+
+
+def _joint_depth(model, joint: int) -> int:
+    depth = 0
+    while joint != 0:
+        joint = model.parents[joint]
+        depth += 1
+    return depth
+
+
+def _erd_root() -> Path:
+    import importlib.metadata
+
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        raise ValueError(
+            "this robot uses the example-robot-data package: pip install "
+            "'example-robot-data==6.0.0' (or flexlink[engine])"
+        ) from None
+    return Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))
+
+
+def _resolve_urdf(urdf: str, here: Path) -> tuple[Path, list[str]]:
+    if urdf.startswith("example-robot-data:"):
+        root = _erd_root()
+        path = root / urdf.split(":", 1)[1]
+        return path, [str(root.parent.parent)]
+    path = Path(urdf)
+    return (path if path.is_absolute() else here / path), [str(here)]
+
+
+def _build_urdf(urdf, package_dirs, free_flyer: bool):
+    pin = pinocchio()
+    path = Path(urdf)
+    if not path.is_file():
+        raise ValueError(f"urdf {str(path)!r} does not exist")
+    dirs = [str(d) for d in (package_dirs or [path.parent])]
+    try:
+        if free_flyer:
+            return pin.buildModelsFromUrdf(str(path), dirs, pin.JointModelFreeFlyer())
+        return pin.buildModelsFromUrdf(str(path), dirs)
+    except Exception as err:  # pinocchio's own parse errors, made to name the file
+        raise ValueError(f"urdf {str(path)!r} could not be read by Pinocchio: {err}") from None
+
+
+def _unknown(table: dict, allowed: set, where: str) -> None:
+    if not isinstance(table, dict):
+        raise ValueError(f"{where or 'the robot file'} must be a table, got {table!r}")
+    for key in table:
+        if key not in allowed:
+            import difflib
+
+            close = difflib.get_close_matches(key, sorted(allowed), n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            path = f"{where}.{key}" if where else key
+            raise ValueError(f"unknown key {path!r}{hint}; allowed: {', '.join(sorted(allowed))}")
+
+
+def _check_link_spec(spec, where: str) -> dict:
+    _unknown(spec, LINK_KEYS, where)
+    for key in ("name", "frame"):
+        if key not in spec:
+            raise ValueError(f"{where}: missing key {key!r}")
+    if "table" not in spec:
+        for key in ("length", "material", "section"):
+            if key not in spec:
+                raise ValueError(
+                    f"{where} ({spec['name']!r}): missing key {key!r} (give length, material "
+                    "and section, or a [links.table] of properties)"
+                )
+    elif "material" in spec or "section" in spec:
+        raise ValueError(f"{where}: give either material and section, or a table, not both")
+    return spec
+
+
+def _root_placement(root: dict, where: str) -> np.ndarray:
+    _unknown(root, ROOT_KEYS, where)
+    hub = {"azimuth_deg", "hub_radius", "precone_deg", "pitch_deg"} & set(root)
+    if hub and ({"xyz", "rpy_deg"} & set(root)):
+        raise ValueError(f"{where}: give xyz/rpy_deg or azimuth_deg/hub_radius/..., not both")
+    M = np.eye(4)
+    if hub:
+        az = math.radians(_checks.finite(f"{where}.azimuth_deg", root.get("azimuth_deg", 0.0)))
+        r = _checks.positive(f"{where}.hub_radius", root.get("hub_radius", 0.0), allow_zero=True)
+        cone = math.radians(_checks.finite(f"{where}.precone_deg", root.get("precone_deg", 0.0)))
+        pitch = math.radians(_checks.finite(f"{where}.pitch_deg", root.get("pitch_deg", 0.0)))
+        # azimuth about the hub's z, out to the root, cone the blade up (about −y), pitch it
+        # about its own axis: fMb = Rz(az) · T(r, 0, 0) · Ry(−cone) · Rx(pitch)
+        R = _rot("z", az) @ _rot("y", -cone) @ _rot("x", pitch)
+        M[:3, :3] = R
+        M[:3, 3] = _rot("z", az) @ np.array([r, 0.0, 0.0])
+        return M
+    xyz = _checks.vector3(f"{where}.xyz", root.get("xyz", (0.0, 0.0, 0.0)))
+    rpy = np.radians(_checks.vector3(f"{where}.rpy_deg", root.get("rpy_deg", (0.0, 0.0, 0.0))))
+    # URDF convention: R = Rz(yaw) Ry(pitch) Rx(roll)
+    M[:3, :3] = _rot("z", rpy[2]) @ _rot("y", rpy[1]) @ _rot("x", rpy[0])
+    M[:3, 3] = xyz
+    return M
+
+
+def _rot(axis: str, angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    if axis == "x":
+        return np.array([[1.0, 0, 0], [0, c, -s], [0, s, c]])
+    if axis == "y":
+        return np.array([[c, 0, s], [0, 1.0, 0], [-s, 0, c]])
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+
+
+def _section(spec: dict, where: str, nu) -> Section:
+    _unknown(spec, SECTION_KEYS, where)
+    shapes = [k for k in ("rectangle", "circle", "tube") if k in spec]
+    extra = {k: spec[k] for k in ("shear_factor",) if k in spec}
+    if "nu" in spec:
+        nu = spec["nu"]
+    if len(shapes) > 1:
+        raise ValueError(f"{where}: give one of rectangle, circle, tube, got {shapes}")
+    try:
+        if shapes == ["rectangle"]:
+            b, h = _pair(spec["rectangle"], f"{where}.rectangle")
+            return Section.rectangle(b, h, nu=nu, **extra)
+        if shapes == ["circle"]:
+            return Section.circle(spec["circle"], nu=nu, **extra)
+        if shapes == ["tube"]:
+            d, t = _pair(spec["tube"], f"{where}.tube")
+            return Section.tube(d, t, **({"nu": nu} if nu is not None else {}), **extra)
+        for key in ("A", "Iy", "Iz"):
+            if key not in spec:
+                raise ValueError(
+                    f"{where}: missing key {key!r} (or give rectangle, circle or tube)"
+                )
+        return Section(
+            A=spec["A"], Iy=spec["Iy"], Iz=spec["Iz"], J=spec.get("J"),
+            shear_factor=spec.get("shear_factor", 5.0 / 6.0),
+        )  # fmt: skip
+    except ValueError as err:
+        if where in str(err):
+            raise
+        raise ValueError(f"{where}: {err}") from None
+
+
+def _pair(value, where: str) -> tuple[float, float]:
+    if not isinstance(value, list | tuple) or len(value) != 2:
+        raise ValueError(f"{where} must be a pair [a, b] of numbers, got {value!r}")
+    return _checks.positive(f"{where}[0]", value[0]), _checks.positive(f"{where}[1]", value[1])
+
+
+def _payload(spec: dict, where: str) -> TipBody:
+    _unknown(spec, PAYLOAD_KEYS, where)
+    if "mass" not in spec:
+        raise ValueError(f"{where}: missing key 'mass'")
+    try:
+        return TipBody(
+            mass=spec["mass"],
+            offset=spec.get("offset", (0.0, 0.0, 0.0)),
+            inertia=spec.get("inertia", np.zeros((3, 3))),
+        )
+    except ValueError as err:
+        raise ValueError(f"{where}: {err}") from None
+
+
+def _build_beam(spec: dict, where: str, payload: TipBody | None) -> Beam:
+    theory = spec.get("theory", "euler-bernoulli")
+    n = spec.get("n_elements", 20)
+    try:
+        if "table" in spec:
+            table = dict(spec["table"])
+            _unknown(table, TABLE_KEYS, f"{where}.table")
+            if "station" not in table:
+                raise ValueError(f"{where}.table: missing key 'station'")
+            station = table.pop("station")
+            for key in ("EA", "EI_y", "EI_z", "rhoA"):
+                if key not in table:
+                    raise ValueError(f"{where}.table: missing key {key!r}")
+            return Beam.from_table(station, **table, n_elements=n, theory=theory,
+                                   tip_body=payload)  # fmt: skip
+        mat = spec["material"]
+        _unknown(mat, MATERIAL_KEYS, f"{where}.material")
+        for key in ("E", "rho"):
+            if key not in mat:
+                raise ValueError(f"{where}.material: missing key {key!r}")
+        material = Material(**mat)
+        section = _section(spec["section"], f"{where}.section", mat.get("nu"))
+        return Beam.uniform(spec["length"], material, section, n_elements=n, theory=theory,
+                            tip_body=payload)  # fmt: skip
+    except ValueError as err:
+        if str(err).startswith(where):
+            raise
+        raise ValueError(f"{where} ({spec['name']!r}): {err}") from None
+
+
+def _build_link(model, spec: dict, where: str) -> FlexibleLink:
+    frame = spec["frame"]
+    frame_id(model, frame, f"{where} ({spec['name']!r}): frame")
+    replaces = spec.get("replaces")
+    if replaces is not None:
+        frame_id(model, replaces, f"{where} ({spec['name']!r}): replaces")
+    payload = _payload(spec["payload"], f"{where}.payload") if "payload" in spec else None
+    beam = _build_beam(spec, where, payload)
+    if "length" in spec and "table" in spec:
+        raise ValueError(f"{where}: length comes from the table's last station; drop 'length'")
+    fMb = _root_placement(spec.get("root", {}), f"{where}.root")
+    mis = spec.get("motion_induced_stiffness", True)
+    return FlexibleLink(
+        name=str(spec["name"]),
+        frame=str(frame),
+        root_placement=fMb,
+        beam=beam,
+        model=BeamModel(beam, motion_induced_stiffness=mis),
+        replaces=replaces,
+        payload=payload,
+        info={"spec": spec},
+    )

@@ -1,0 +1,192 @@
+"""Robots with flexible links driven by Pinocchio: the shipped robots, simulate_robot, torques.
+
+Oracles: the bare beam under the equivalent analytic motion (SpinUp), the
+cantilever's static sag, Pinocchio's rnea on the rigid model, the joint
+Jacobians (torque of the elastic wrench), and the robot files' own keys.
+"""
+
+import math
+import textwrap
+
+import numpy as np
+import pytest
+
+import flexlink as fl
+
+pin = pytest.importorskip("pinocchio", reason="the engine extra (pin) is not installed")
+
+
+def test_shipped_robots_load():
+    names = fl.robots.names()
+    assert {"hub_beam", "planar_two_link", "rotor3", "ur5_flexible"} <= set(names)
+    for name in names:
+        robot = fl.robots.load(name)
+        assert robot.links and robot.model.nq >= 1
+        for link in robot.links:
+            assert link.model.n_dof > 0
+            robot.parent_joint(link)
+    rotor = fl.robots.load("rotor3")
+    # three blades at 120°: their roots lie on the hub circle of radius 0.6 m
+    roots = np.array([lk.root_placement[:3, 3] for lk in rotor.links])
+    np.testing.assert_allclose(np.linalg.norm(roots, axis=1), 0.6, rtol=1e-12)
+    ang = np.degrees(np.arctan2(roots[:, 1], roots[:, 0])) % 360
+    np.testing.assert_allclose(ang, [0, 120, 240], atol=1e-9)
+    # precone 2.5°: each blade's x axis rises out of the rotor plane by that angle
+    for lk in rotor.links:
+        ex = lk.root_placement[:3, 0]
+        assert math.degrees(math.asin(ex[2])) == pytest.approx(2.5, abs=1e-9)
+    with pytest.raises(ValueError, match="no robot 'nope'"):
+        fl.robots.load("nope")
+
+
+def test_hub_beam_along_a_sampled_joint_trajectory_reproduces_spin_up():
+    # Oracle: the bare beam model under SpinUp (with the same hub radius and gravity).
+    # The hub angle is sampled every 1 ms and interpolated by the trajectory; its
+    # interpolation error (~1e-9 rad/s in ω) leaves the tip history within 1e-6.
+    robot = fl.robots.load("hub_beam")
+    spin = fl.SpinUp([0, 0, 1], omega_final=4.0, ramp_time=3.0, hub_radius=0.3,
+                     gravity=[0, 0, -9.81])  # fmt: skip
+    t = np.arange(0.0, 4.0 + 1e-12, 1e-3)
+    theta = np.array([spin.speed(x)[2] for x in t])[:, None]
+    traj = fl.JointTrajectory.from_samples(robot.model, t, theta)
+    res = fl.simulate_robot(robot, traj, t_end=4.0, dt=2e-3, initial="rest")
+    bare = fl.simulate(robot.link("beam").model, spin, 4.0, 2e-3)
+    got, ref = res.responses["beam"], bare
+    scale = np.abs(ref.tip("v")).max()
+    np.testing.assert_allclose(got.tip("v"), ref.tip("v"), rtol=0, atol=1e-6 * scale)
+    np.testing.assert_allclose(got.tip("w"), ref.tip("w"), rtol=0,
+                               atol=1e-6 * np.abs(ref.tip("w")).max())  # fmt: skip
+
+
+def test_a_horizontal_link_on_a_motionless_arm_oscillates_about_its_static_sag():
+    # Oracle: the cantilever's static sag ρAgL⁴/(8EI) (Hermite elements are nodally
+    # exact). Released from rest, the undamped beam swings between 0 and twice the sag
+    # about it: the mean over whole periods of the first mode is the sag (to the higher
+    # modes' share, 3e-3 here).
+    robot = fl.robots.load("hub_beam")
+    link = robot.link("beam")
+    traj = fl.JointTrajectory.point_to_point(robot.model, [0.0], [0.0], 1.0)
+    w1 = fl.modes(link.model, n=1).omega[0]
+    period = 2 * math.pi / w1
+    res = fl.simulate_robot(robot, traj, t_end=10 * period, dt=period / 200, initial="rest")
+    w = res.responses["beam"].tip("w")
+    sag = 1.2 * 9.81 * 10.0**4 / (8 * 1.4e4)
+    assert w.mean() == pytest.approx(-sag, rel=5e-3)
+    assert w.min() == pytest.approx(-2 * sag, rel=2e-2)
+    # and "static" starts at rest on the sag
+    still = fl.simulate_robot(robot, traj, t_end=0.2, dt=1e-2)
+    np.testing.assert_allclose(still.responses["beam"].tip("w"), -sag, rtol=1e-9)
+
+
+def _two_link(E=70e9, **extra):
+    urdf = fl.robots.directory() / "planar_two_link.urdf"
+    spec = dict(
+        name="forearm", frame="forearm", replaces="forearm", theory="euler-bernoulli",
+        n_elements=8,
+        table=dict(station=[0.0, 0.8], EA=E * 8e-5, EI_y=E * 2.667e-9, EI_z=E * 1.067e-10,
+                   rhoA=0.216, rhoI_y=0.0, rhoI_z=0.0),
+        payload=dict(mass=0.2, offset=[0.01, 0.005, 0.0],
+                     inertia=[[2e-5, 0, 0], [0, 3e-5, 0], [0, 0, 4e-5]]),
+        **extra,
+    )  # fmt: skip
+    return fl.FlexibleRobot.from_urdf(urdf, [spec])
+
+
+def test_rigid_limit_torques_equal_rnea_of_the_rigid_model():
+    # Oracle: Pinocchio's rnea on the model with the beam and its payload appended as
+    # one rigid body. A beam 1e6 times stiffer than aluminium deflects 1e6 times less, so
+    # its elastic wrench and the torque difference fall to ~1e-7 of the torques: 1e-6.
+    robot = _two_link(E=70e9 * 1e6)
+    traj = fl.JointTrajectory.point_to_point(robot.model, [0.0, 0.2], [1.0, -0.8], 1.0)
+    res = fl.simulate_robot(robot, traj, t_end=1.2, dt=1e-3, output_every=20)
+    scale = np.abs(res.torques_rigid).max()
+    np.testing.assert_allclose(res.torques, res.torques_rigid, rtol=0, atol=1e-6 * scale)
+
+
+def test_flexible_torques_differ_by_the_torque_of_the_elastic_wrench():
+    # Oracle: rnea is linear in the external forces, so τ_flex − τ_rigid = −Σ Jᵀ f_el
+    # with f_el the elastic part of each root wrench (the wrench minus the rigid
+    # body's, computed with d = ḋ = d̈ = 0), J the joint Jacobian (Pinocchio).
+    robot = _two_link()
+    traj = fl.JointTrajectory.point_to_point(robot.model, [0.0, 0.2], [1.0, -0.8], 0.6)
+    res = fl.simulate_robot(robot, traj, t_end=0.8, dt=1e-3, output_every=25)
+    assert np.abs(res.elastic_torques).max() > 1e-3 * np.abs(res.torques_rigid).max()
+    link = robot.link("forearm")
+    r = res.responses["forearm"]
+    zero = np.zeros_like(r.d)
+    rigid_part = fl.root_wrench(r.model, r.kinematics, zero, zero, zero).vector
+    f_el = res.wrenches["forearm"] - rigid_part
+    model, data = robot.model, robot.model.createData()
+    from flexlink.engine.torques import root_to_joint
+
+    jMb = root_to_joint(robot, link)
+    j = robot.parent_joint(link)
+    for k in range(res.t.size):
+        pin.computeJointJacobians(model, data, res.q[k])
+        J = pin.getJointJacobian(model, data, j, pin.LOCAL)
+        f_j = jMb.act(pin.Force(f_el[k, :3], f_el[k, 3:])).vector
+        np.testing.assert_allclose(
+            res.elastic_torques[k], -J.T @ f_j, rtol=0, atol=1e-9 * np.abs(res.torques).max()
+        )
+
+
+def test_frames_on_the_beam_follow_its_deformed_tip():
+    # Oracle: the tool frame sits at the forearm's tip (0.8 m from the elbow); its world
+    # position is the root placement applied to the tip point (L + u_x, v, w).
+    robot = fl.robots.load("planar_two_link")
+    traj = fl.JointTrajectory.point_to_point(robot.model, [0.0, 0.0], [0.8, 0.5], 0.5)
+    res = fl.simulate_robot(robot, traj, t_end=0.6, dt=1e-3, output_every=50)
+    tool = res.frame_placements("tool")
+    r = res.responses["forearm"]
+    oMb = res.root_placements("forearm")
+    L = robot.link("forearm").length
+    d_tip = np.stack([r.tip("s"), r.tip("v"), r.tip("w")], axis=1)
+    from flexlink.analysis.deformed import foreshortening
+
+    tip_b = np.column_stack([L + d_tip[:, 0] - foreshortening(r.model, r.d, [L])[:, 0],
+                             d_tip[:, 1], d_tip[:, 2]])  # fmt: skip
+    expect = np.einsum("kij,kj->ki", oMb[:, :3, :3], tip_b) + oMb[:, :3, 3]
+    np.testing.assert_allclose(tool[:, :3, 3], expect, atol=1e-12)
+    assert np.abs(r.tip("v")).max() > 1e-4  # the tip really moved off the rigid line
+
+
+def test_robot_files_and_inputs_are_checked(tmp_path):
+    urdf = fl.robots.directory() / "planar_two_link.urdf"
+
+    def write(body):
+        p = tmp_path / "r.toml"
+        p.write_text(f'urdf = "{urdf}"\n' + textwrap.dedent(body))
+        return p
+
+    base = """
+    [[links]]
+    name = "forearm"
+    frame = "forearm"
+    length = 0.8
+    material = { E = 70e9, rho = 2700.0 }
+    section = { rectangle = [0.004, 0.02] }
+    """
+    assert fl.FlexibleRobot.from_toml(write(base)).link("forearm").length == 0.8
+    cases = [
+        (base.replace('frame = "forearm"', 'frame = "forarm"'), "frame 'forarm' does not exist"),
+        (base + "colour = 3\n", "unknown key 'links\\[0\\].colour'"),
+        (base.replace("length = 0.8\n", ""), "missing key 'length'"),
+        (base.replace("rectangle = [0.004, 0.02]", "radius = 0.1"),
+         "unknown key 'links\\[0\\].section.radius'"),
+        (base.replace("rho = 2700.0", "rho = -1.0"), "rho"),
+        (base + "[links.payload]\noffset = [0, 0, 0]\n", "missing key 'mass'"),
+        ("wheels = 4\n" + base, "unknown key 'wheels'"),
+    ]  # fmt: skip
+    for body, match in cases:
+        with pytest.raises(ValueError, match=match):
+            fl.FlexibleRobot.from_toml(write(body))
+    with pytest.raises(ValueError, match="not valid TOML"):
+        fl.FlexibleRobot.from_toml(write("[[links]\n"))
+    robot = fl.robots.load("planar_two_link")
+    with pytest.raises(ValueError, match="nq"):
+        fl.JointTrajectory.point_to_point(robot.model, [0.0], [1.0], 1.0)
+    bad = fl.JointTrajectory.point_to_point(fl.robots.load("hub_beam").model, [0.0], [1.0], 1.0)
+    with pytest.raises(ValueError, match="trajectory"):
+        fl.simulate_robot(robot, bad, t_end=0.1, dt=0.01)
+    with pytest.raises(ValueError, match="torques"):
+        fl.simulate_robot(robot, torques=np.zeros(2), t_end=0.1, dt=0.01)
