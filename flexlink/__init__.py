@@ -80,3 +80,18 @@ __all__ = [
     "root_wrench",
 ]
 __version__ = "0.1.0"
+
+#: Names served lazily from the engine layer (importing them imports Pinocchio on use only).
+_ENGINE = {"PinocchioMotion", "JointTrajectory"}
+
+
+def __getattr__(name: str):
+    if name in _ENGINE:
+        from . import engine
+
+        return getattr(engine, name)
+    raise AttributeError(f"module 'flexlink' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | _ENGINE)
