@@ -229,3 +229,19 @@ def test_unnormalised_quaternion_is_named(ur5_ff):
     bad[3:7] *= 2.0
     with pytest.raises(ValueError, match=r"qs\[1\] is not a valid configuration"):
         fl.JointTrajectory.from_waypoints(ur5_ff, [0.0, 1.0], [q0, bad])
+
+
+def test_a_cubic_chart_past_pi_is_refused_and_quintic_is_not(ur5_ff):
+    # The base turns by 2 rad per second about z for 3 s: past π from q[0] at 1.6 s.
+    q0 = pin.neutral(ur5_ff)
+    t = np.linspace(0.0, 3.0, 31)
+    turn = np.zeros(ur5_ff.nv)
+    turn[5] = 2.0
+    Q = np.array([pin.integrate(ur5_ff, q0, s * turn) for s in t])
+    with pytest.raises(ValueError, match=r"the tangent chart at q\[0\] jumps"):
+        fl.JointTrajectory.from_samples(ur5_ff, t, Q)
+    V, A = np.tile(turn, (t.size, 1)), np.zeros((t.size, ur5_ff.nv))
+    traj = fl.JointTrajectory.from_samples(ur5_ff, t, Q, V, A, kind="quintic")
+    # A constant body rate: the per-interval charts reproduce it (round-off of the charts).
+    np.testing.assert_allclose(traj(2.55)[1], turn, atol=1e-9)
+    np.testing.assert_allclose(traj(2.55)[2], 0.0, atol=1e-6)
