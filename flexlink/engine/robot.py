@@ -51,6 +51,7 @@ from .. import _checks
 from ..beam import Beam, Material, Section, TipBody
 from ..fe.model import BeamModel
 from ._pin import pinocchio
+from .erd import example_robots_dir
 
 #: Keys a link may have (and their meaning is documented in the module docstring).
 LINK_KEYS = {
@@ -248,22 +249,9 @@ def _joint_depth(model, joint: int) -> int:
     return depth
 
 
-def _erd_root() -> Path:
-    import importlib.metadata
-
-    try:
-        dist = importlib.metadata.distribution("example-robot-data")
-    except importlib.metadata.PackageNotFoundError:
-        raise ValueError(
-            "this robot uses the example-robot-data package: pip install "
-            "'example-robot-data==6.0.0' (or flexlink[engine])"
-        ) from None
-    return Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))
-
-
 def _resolve_urdf(urdf: str, here: Path) -> tuple[Path, list[str]]:
     if urdf.startswith("example-robot-data:"):
-        root = _erd_root()
+        root = example_robots_dir()
         path = root / urdf.split(":", 1)[1]
         return path, [str(root.parent.parent)]
     path = Path(urdf)
