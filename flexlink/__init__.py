@@ -17,7 +17,7 @@ from .analysis.energies import Energies, energies
 from .analysis.modal import Modes, modes
 from .analysis.reactions import Wrench, root_wrench
 from .analysis.stress import Stresses, stresses
-from .beam import Beam, Material, Section, SpanProperties
+from .beam import Beam, Material, Section, SpanProperties, TipBody
 from .fe import banded as banded  # noqa: F401 (fl.banded, public)
 from .fe.elements import EulerBernoulli, Theory, Timoshenko
 from .fe.model import BeamModel, Load, System
@@ -73,6 +73,7 @@ __all__ = [
     "System",
     "Theory",
     "Timoshenko",
+    "TipBody",
     "stresses",
     "Load",
     "Wrench",

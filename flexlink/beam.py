@@ -4,7 +4,7 @@ Everything here is a frozen value object in SI units. A :class:`Beam` is the
 complete description that :class:`flexlink.BeamModel` turns into matrices:
 its length, its properties along the span (a table of stations, linearly
 interpolated between them, as blade data comes in practice), the mesh, the
-beam theory and an optional tip mass.
+beam theory and an optional rigid tip body (:class:`TipBody`).
 
 Axes follow the spec: ``x`` along the undeformed neutral axis, ``y`` and
 ``z`` the principal axes of the section. ``EI_z`` resists bending in the
@@ -304,6 +304,112 @@ class SpanProperties:
         return part_mass + self._tail_mass[k + 1], part_moment + self._tail_moment[k + 1]
 
 
+@dataclass(frozen=True)
+class TipBody:
+    """A rigid body fixed to the beam's tip section (a payload).
+
+    Its points move with the tip section: with the tip translation ``u_tip``
+    and the section's small rotation ``θ_tip`` the centre of mass moves by
+    ``u_tip + θ_tip × offset``, and the body turns with ``θ_tip``
+    (``docs/theory.md`` §6, "Tip body").
+
+    Parameters
+    ----------
+    mass : float
+        Mass, kg (>= 0).
+    offset : array, shape (3,)
+        Position of the body's centre of mass relative to the beam's tip
+        point (the neutral-axis point at x = L), m, in the root frame ``b``'s
+        directions (undeformed).
+    inertia : array, shape (3, 3)
+        Inertia tensor about the centre of mass, kg·m², in ``b``'s directions:
+        symmetric, positive semi-definite, with principal moments that obey
+        the triangle inequalities of a physical body (``J₁ + J₂ ≥ J₃``).
+    """
+
+    mass: float
+    offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    inertia: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "mass", _checks.positive("TipBody.mass", self.mass, allow_zero=True)
+        )
+        c = _checks.vector3("TipBody.offset", self.offset).copy()
+        c.setflags(write=False)
+        object.__setattr__(self, "offset", c)
+        try:
+            J = np.array(self.inertia, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"TipBody.inertia must be a (3, 3) array of numbers, got {self.inertia!r}"
+            ) from None
+        if J.shape != (3, 3) or not np.all(np.isfinite(J)):
+            raise ValueError(f"TipBody.inertia must be a finite (3, 3) array, got shape {J.shape}")
+        scale = np.abs(J).max()
+        tol = 1e-12 * scale
+        if np.abs(J - J.T).max() > tol:
+            raise ValueError(
+                f"TipBody.inertia must be symmetric (an inertia tensor), got {J.tolist()}"
+            )
+        J = 0.5 * (J + J.T)
+        principal = np.linalg.eigvalsh(J)
+        if principal[0] < -tol:
+            raise ValueError(
+                f"TipBody.inertia must be positive semi-definite; its principal moments are "
+                f"{principal.tolist()} kg·m²"
+            )
+        if principal[0] + principal[1] < principal[2] - 1e-9 * scale:
+            raise ValueError(
+                f"TipBody.inertia has principal moments {principal.tolist()} kg·m², which "
+                "break the triangle inequality J₁ + J₂ ≥ J₃ of a physical body (check that "
+                "it is taken about the centre of mass and in kg·m²)"
+            )
+        J.setflags(write=False)
+        object.__setattr__(self, "inertia", J)
+
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, TipBody):
+            return NotImplemented
+        return (
+            self.mass == other.mass
+            and np.array_equal(self.offset, other.offset)
+            and np.array_equal(self.inertia, other.inertia)
+        )
+
+    __hash__ = None
+
+    @property
+    def in_plane(self) -> bool:
+        """Whether the body is symmetric about ``b``'s x–y plane (``c_z = J_xz = J_yz = 0``).
+
+        Only then do the in-plane fields ``(s, v, θ_v)`` stay decoupled from
+        ``(w, θ_w)`` under a motion in that plane.
+        """
+        c, J = self.offset, self.inertia
+        return bool(c[2] == 0.0 and J[0, 2] == 0.0 and J[1, 2] == 0.0)
+
+    @property
+    def is_point_mass(self) -> bool:
+        """Zero offset and zero inertia: the body is today's point mass at the tip."""
+        return not (np.any(self.offset) or np.any(self.inertia))
+
+
+def _tip_body(tip_mass, tip_body) -> TipBody | None:
+    """The beam's tip body from ``tip_mass=`` (a point mass) or ``tip_body=``."""
+    if tip_body is not None:
+        if not isinstance(tip_body, TipBody):
+            raise ValueError(f"tip_body must be a flexlink.TipBody or None, got {tip_body!r}")
+        if tip_mass is not None and _checks.finite("tip_mass", tip_mass) != 0.0:
+            raise ValueError(
+                "give either tip_mass= (a point mass) or tip_body= (a rigid body), not both; "
+                f"got tip_mass={tip_mass!r} and tip_body={tip_body!r}"
+            )
+        return tip_body
+    m = _checks.positive("tip_mass", 0.0 if tip_mass is None else tip_mass, allow_zero=True)
+    return TipBody(m) if m > 0.0 else None
+
+
 def _node_positions(length: float, n_elements, nodes) -> np.ndarray:
     if nodes is not None:
         xn = _checks.array1d("nodes", nodes)
@@ -324,7 +430,7 @@ def _node_positions(length: float, n_elements, nodes) -> np.ndarray:
     return np.linspace(0.0, length, int(n_elements) + 1)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Beam:
     """A straight beam clamped at its root (x = 0), free at its tip (x = L).
 
@@ -339,31 +445,44 @@ class Beam:
     theory : str
         The beam theory's canonical name, ``"euler-bernoulli"`` or ``"timoshenko"``
         (given as a name or a theory object); the FE layer supplies its shape functions.
-    tip_mass : float
-        Point mass at the tip, kg.
+    tip_body : TipBody or None
+        The rigid body fixed to the tip section (``Beam(..., tip_mass=m)`` is
+        ``TipBody(m)``); ``None`` for a free tip.
     """
 
     properties: SpanProperties
     nodes: np.ndarray
     theory: str
-    tip_mass: float = 0.0
+    tip_body: TipBody | None
 
-    def __post_init__(self) -> None:
-        if not isinstance(self.properties, SpanProperties):
+    def __init__(
+        self,
+        properties: SpanProperties,
+        nodes,
+        theory,
+        tip_mass: float = 0.0,
+        *,
+        tip_body: TipBody | None = None,
+    ) -> None:
+        if not isinstance(properties, SpanProperties):
             raise ValueError("properties must be a SpanProperties table")
-        theory = theory_name(self.theory)
+        object.__setattr__(self, "properties", properties)
+        theory = theory_name(theory)
         object.__setattr__(self, "theory", theory)
-        object.__setattr__(
-            self, "tip_mass", _checks.positive("tip_mass", self.tip_mass, allow_zero=True)
-        )
-        nodes = _node_positions(self.properties.length, None, self.nodes)
+        object.__setattr__(self, "tip_body", _tip_body(tip_mass, tip_body))
+        nodes = _node_positions(properties.length, None, nodes)
         nodes.setflags(write=False)
         object.__setattr__(self, "nodes", nodes)
-        if THEORIES[theory] and (self.properties.GA_y is None or self.properties.GA_z is None):
+        if THEORIES[theory] and (properties.GA_y is None or properties.GA_z is None):
             raise ValueError(
                 "theory='timoshenko' needs shear stiffnesses GA_y and GA_z: give "
                 "Material.G (or nu) for Beam.uniform, or GA_y/GA_z in the table"
             )
+
+    @property
+    def tip_mass(self) -> float:
+        """Mass of the tip body, kg (0 without one); kept for compatibility."""
+        return 0.0 if self.tip_body is None else self.tip_body.mass
 
     @property
     def length(self) -> float:
@@ -377,7 +496,7 @@ class Beam:
 
     @property
     def mass(self) -> float:
-        """Total mass including the tip mass, kg."""
+        """Total mass including the tip body, kg."""
         return float(self.properties.tail_integrals(0.0)[0]) + self.tip_mass
 
     @classmethod
@@ -390,6 +509,7 @@ class Beam:
         n_elements: int = 20,
         theory: str = "euler-bernoulli",
         tip_mass: float = 0.0,
+        tip_body: TipBody | None = None,
     ) -> Beam:
         """A prismatic beam of one material.
 
@@ -403,7 +523,9 @@ class Beam:
             Number of equal elements (>= 1).
         theory : {"euler-bernoulli", "timoshenko"} or a Theory object
         tip_mass : float
-            Point mass at the tip, kg (>= 0).
+            Point mass at the tip, kg (>= 0): ``TipBody(tip_mass)``.
+        tip_body : TipBody, optional
+            A rigid body fixed to the tip section (instead of ``tip_mass``).
         """
         length = _checks.positive("length", length)
         if not isinstance(material, Material):
@@ -424,7 +546,13 @@ class Beam:
             GA_z=shear,
             E=E,
         )
-        return cls(props, _node_positions(length, n_elements, None), theory, tip_mass)
+        return cls(
+            props,
+            _node_positions(length, n_elements, None),
+            theory,
+            tip_mass,
+            tip_body=tip_body,
+        )
 
     @classmethod
     def from_table(
@@ -444,6 +572,7 @@ class Beam:
         nodes=None,
         theory: str = "euler-bernoulli",
         tip_mass: float = 0.0,
+        tip_body: TipBody | None = None,
     ) -> Beam:
         """A beam from a table of spanwise properties (linear between stations).
 
@@ -466,7 +595,9 @@ class Beam:
             Explicit node positions, m, from 0 to the length.
         theory : {"euler-bernoulli", "timoshenko"} or a Theory object
         tip_mass : float
-            Point mass at the tip, kg.
+            Point mass at the tip, kg: ``TipBody(tip_mass)``.
+        tip_body : TipBody, optional
+            A rigid body fixed to the tip section (instead of ``tip_mass``).
         """
         x = _checks.array1d("station", station)
         n = x.size
@@ -496,4 +627,10 @@ class Beam:
             GA_z=col("GA_z", GA_z),
             E=col("E", E),
         )
-        return cls(props, _node_positions(props.length, n_elements, nodes), theory, tip_mass)
+        return cls(
+            props,
+            _node_positions(props.length, n_elements, nodes),
+            theory,
+            tip_mass,
+            tip_body=tip_body,
+        )

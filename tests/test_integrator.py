@@ -288,7 +288,8 @@ def test_dof_map_with_six_fields_and_its_layouts():
     assert model.components.shape[-1] == 3 * model.dofs.half_bandwidth + 1
     plane = model.in_plane_layout()
     comps, loads = model.restricted(plane)
-    assert comps.shape == (13, 9, 16) and loads.shape == (6, 9)
+    n_comp, n_load = len(model.components), len(model.load_stack)
+    assert comps.shape == (n_comp, 9, 16) and loads.shape == (n_load, 9)
     with pytest.raises(ValueError, match="DOF name"):
         dm.layout(("torsion",))
 

@@ -10,7 +10,10 @@ handful of scalars of the motion::
     K = K_e + Σᵢ αᵢ Gᵢ + Σᵢⱼ ωᵢωⱼ Pᵢⱼ − |ω|² M_t − Ā_Ox K_N1 + (ω_y²+ω_z²) K_N2
     F = −Σᵢ Ā_Oi f⁰ᵢ + (ω_y²+ω_z²) f¹_s − (α_z+ω_xω_y) f¹_v − (ω_xω_z−α_y) f¹_w
 
-It knows nothing of time or of any multibody engine.
+plus, with a rigid tip body, its own components (``Jg``, ``Ja``, ``Kb``,
+``fb``, zero without one; docs/theory.md §6). The coefficients are the maps
+:func:`stiffness_map`, :func:`gyro_map` and :func:`load_map`. It knows nothing of
+time or of any multibody engine.
 """
 
 from __future__ import annotations
@@ -28,7 +31,16 @@ from .assembly import integrate, quadrature, shear_parameters
 from .dofs import DofMap
 from .elements import theory_from_name
 
-#: Order of the stiffness components in :attr:`BeamModel.stiffness_stack`.
+#: Motion scalars the tip body's q-indexed components follow (names of :data:`Q_NAMES`).
+_BODY_ALPHA = ("a_x", "a_y", "a_z")
+_BODY_OMEGA2 = ("w_xx", "w_yy", "w_zz", "w_xy", "w_xz", "w_yz")
+_BODY_ACCEL = ("A_x", "A_y", "A_z")
+
+#: Order of the stiffness components in :attr:`BeamModel.stiffness_stack`. The
+#: first twelve are the beam's (with a tip body's point-mass and centrifugal
+#: terms folded in); then the tip body's: ``Jg_i`` (gyroscopic, coefficient
+#: ``ω_i`` in ``C``), ``Ja_i`` (``α_i`` in ``K``) and ``Kb_k`` (``q_k`` in ``K``,
+#: with the motion-induced stiffness), zero without a body (docs/theory.md §6).
 STIFFNESS_COMPONENTS = (
     "K_e",
     "G_x",
@@ -42,11 +54,32 @@ STIFFNESS_COMPONENTS = (
     "Q_yz",
     "K_N1",
     "K_N2",
+    "Jg_x",
+    "Jg_y",
+    "Jg_z",
+    "Ja_x",
+    "Ja_y",
+    "Ja_z",
+    *(f"Kb_{k}" for k in _BODY_ALPHA + _BODY_OMEGA2 + _BODY_ACCEL),
 )
+#: Number of rows of :attr:`BeamModel.components` (``[M, *STIFFNESS_COMPONENTS]``).
+N_COMPONENTS = 1 + len(STIFFNESS_COMPONENTS)
 #: Rows of :attr:`BeamModel.components` (``[M, *STIFFNESS_COMPONENTS]``) that are skew.
-SKEW_COMPONENTS = (2, 3, 4)
-#: Order of the load components in :attr:`BeamModel.load_stack`.
-LOAD_COMPONENTS = ("f0_s", "f0_v", "f0_w", "f1_s", "f1_v", "f1_w")
+SKEW_COMPONENTS = tuple(
+    1 + STIFFNESS_COMPONENTS.index(n) for n in ("G_x", "G_y", "G_z", "Jg_x", "Jg_y", "Jg_z")
+)
+#: Order of the load components in :attr:`BeamModel.load_stack`: the beam's
+#: ``f⁰``, ``f¹`` (a tip body's centre included), then the tip body's ``fb_k``
+#: (coefficient ``q_k``: its offset's and its rotary inertia's loads in ``α``, ``ωᵢωⱼ``).
+LOAD_COMPONENTS = (
+    "f0_s",
+    "f0_v",
+    "f0_w",
+    "f1_s",
+    "f1_v",
+    "f1_w",
+    *(f"fb_{k}" for k in _BODY_ALPHA + _BODY_OMEGA2),
+)
 
 
 @dataclass(frozen=True)
@@ -153,48 +186,60 @@ def state_scalars(state: SupportState) -> list[float]:
 
 
 def stiffness_map(on: float = 1.0) -> np.ndarray:
-    """``(13, 16)``: coefficients of ``[M, *STIFFNESS_COMPONENTS]`` in ``K`` per scalar of ``q``.
+    """``(N_COMPONENTS, 16)``: coefficients of ``[M, *STIFFNESS_COMPONENTS]`` in ``K`` per ``q``.
 
-    ``on`` scales the motion-induced stiffness ``K_N1``, ``K_N2`` (0 for the
-    conventional model). Row 0 (``M``) is zero: ``K`` has no mass term.
+    ``on`` scales the motion-induced stiffness ``K_N1``, ``K_N2`` and the tip
+    body's ``Kb_k`` (0 for the conventional model). Row 0 (``M``) is zero:
+    ``K`` has no mass term.
     """
-    L = np.zeros((13, N_Q))
-    L[1, 0] = 1.0  # K_e
-    for i in range(3):
-        L[2 + i, 4 + i] = 1.0  # α_i G_i
-    for k in range(6):
-        L[5 + k, 7 + k] = 1.0  # ω_iω_j Q_ij
-    L[11, 13] = -on  # −Ā_Ox K_N1
-    L[12, 8] = L[12, 9] = on  # (ω_y²+ω_z²) K_N2
+    L = np.zeros((N_COMPONENTS, N_Q))
+    row = {name: 1 + k for k, name in enumerate(STIFFNESS_COMPONENTS)}
+    L[row["K_e"], 0] = 1.0
+    for i, ax in enumerate("xyz"):
+        L[row[f"G_{ax}"], 4 + i] = 1.0  # α_i G_i
+        L[row[f"Ja_{ax}"], 4 + i] = 1.0  # α_i Ja_i (tip body)
+    for k, pair in enumerate(("xx", "yy", "zz", "xy", "xz", "yz")):
+        L[row[f"Q_{pair}"], 7 + k] = 1.0  # ω_iω_j Q_ij
+    L[row["K_N1"], 13] = -on  # −Ā_Ox K_N1
+    L[row["K_N2"], 8] = L[row["K_N2"], 9] = on  # (ω_y²+ω_z²) K_N2
+    for k in _BODY_ALPHA + _BODY_OMEGA2 + _BODY_ACCEL:
+        L[row[f"Kb_{k}"], Q_NAMES.index(k)] = on  # q_k Kb_k
     return L
 
 
 def gyro_map() -> np.ndarray:
-    """``(13, 16)``: coefficients of ``[M, *STIFFNESS_COMPONENTS]`` in ``C = 2 Σ ωᵢGᵢ``."""
-    L = np.zeros((13, N_Q))
-    for i in range(3):
-        L[2 + i, 1 + i] = 2.0
+    """``(N_COMPONENTS, 16)``: coefficients of ``[M, *STIFFNESS_COMPONENTS]`` in ``C``.
+
+    ``C = Σᵢ ωᵢ (2Gᵢ + Jgᵢ)``.
+    """
+    L = np.zeros((N_COMPONENTS, N_Q))
+    for i, ax in enumerate("xyz"):
+        L[1 + STIFFNESS_COMPONENTS.index(f"G_{ax}"), 1 + i] = 2.0
+        L[1 + STIFFNESS_COMPONENTS.index(f"Jg_{ax}"), 1 + i] = 1.0
     return L
 
 
 def load_map() -> np.ndarray:
-    """``(6, 16)``: coefficients of :data:`LOAD_COMPONENTS` in ``F`` per scalar of ``q``.
+    """``(len(LOAD_COMPONENTS), 16)``: coefficients of :data:`LOAD_COMPONENTS` in ``F`` per ``q``.
 
-    ``F = −Σ A_i f⁰_i + (ω_y²+ω_z²) f¹_s − (α_z + ω_xω_y) f¹_v − (ω_xω_z − α_y) f¹_w``.
+    ``F = −Σ A_i f⁰_i + (ω_y²+ω_z²) f¹_s − (α_z + ω_xω_y) f¹_v − (ω_xω_z − α_y) f¹_w
+    + Σ_k q_k fb_k``.
     """
-    L = np.zeros((6, N_Q))
+    L = np.zeros((len(LOAD_COMPONENTS), N_Q))
     L[0, 13] = L[1, 14] = L[2, 15] = -1.0
     L[3, 8] = L[3, 9] = 1.0
     L[4, 6] = L[4, 10] = -1.0
     L[5, 11] = -1.0
     L[5, 5] = 1.0
+    for k in _BODY_ALPHA + _BODY_OMEGA2:
+        L[LOAD_COMPONENTS.index(f"fb_{k}"), Q_NAMES.index(k)] = 1.0
     return L
 
 
 def stiffness_coefficients(
     state: SupportState, *, motion_induced_stiffness: bool = True, include_alpha: bool = True
 ) -> np.ndarray:
-    """Scalars multiplying :data:`STIFFNESS_COMPONENTS` for ``state``, shape (12,)."""
+    """Scalars multiplying :data:`STIFFNESS_COMPONENTS` for ``state``, shape (N_COMPONENTS − 1,)."""
     q = np.array(state_scalars(state))
     if not include_alpha:
         q[4:7] = 0.0
@@ -202,12 +247,12 @@ def stiffness_coefficients(
 
 
 def load_coefficients(state: SupportState) -> np.ndarray:
-    """Scalars multiplying :data:`LOAD_COMPONENTS` for ``state``, shape (6,)."""
+    """Scalars multiplying :data:`LOAD_COMPONENTS` for ``state``, shape (len(LOAD_COMPONENTS),)."""
     return load_map() @ np.array(state_scalars(state))
 
 
 def components(model: BeamModel) -> np.ndarray:
-    """``[M, *STIFFNESS_COMPONENTS]`` of a model, bands ``(13, n_dof, ldab)`` (read-only)."""
+    """``[M, *STIFFNESS_COMPONENTS]`` of a model, bands ``(N_COMPONENTS, n_dof, ldab)``."""
     return model.components
 
 
@@ -239,20 +284,20 @@ class BeamModel:
         The beam theory's shape functions.
     n_dof : int
         Number of free DOFs, ``dofs.per_node · n_elements``.
-    components : ndarray, shape (13, n_dof, ldab)
+    components : ndarray, shape (N_COMPONENTS, n_dof, ldab)
         ``M`` then the :data:`STIFFNESS_COMPONENTS`, banded.
     mass_band : ndarray, shape (n_dof, ldab)
         ``M`` (translational plus rotary inertia), banded (``components[0]``).
     translational_mass_band : ndarray, shape (n_dof, ldab)
         ``M_t``, banded.
-    stiffness_stack : ndarray, shape (12, n_dof, ldab)
+    stiffness_stack : ndarray, shape (N_COMPONENTS − 1, n_dof, ldab)
         The components :data:`STIFFNESS_COMPONENTS`, banded (``components[1:]``).
-    load_stack : ndarray, shape (6, n_dof)
+    load_stack : ndarray, shape (len(LOAD_COMPONENTS), n_dof)
         The load vectors :data:`LOAD_COMPONENTS`.
-    root_blocks : ndarray, shape (13, p, p)
+    root_blocks : ndarray, shape (N_COMPONENTS, p, p)
         ``M`` then the :data:`STIFFNESS_COMPONENTS`, rows of the clamped root
         DOFs against the ``p = dofs.per_node`` DOFs of node 1 (root reactions).
-    root_loads : ndarray, shape (6, p)
+    root_loads : ndarray, shape (len(LOAD_COMPONENTS), p)
         The load components at the root DOFs.
     """
 
@@ -273,7 +318,7 @@ class BeamModel:
             el = integrate(beam)
         P = el.P
         M_t = P["s", "s"] + P["v", "v"] + P["w", "w"]
-        components = {
+        base = {
             "K_e": el.K_e,
             "G_x": P["w", "v"] - P["v", "w"],
             "G_y": P["s", "w"] - P["w", "s"],
@@ -287,17 +332,27 @@ class BeamModel:
             "K_N1": el.K_N1,
             "K_N2": el.K_N2,
         }
+        # The tip body's own terms (docs/theory.md §6): added to the beam's or new.
+        components = {}
+        for name in STIFFNESS_COMPONENTS:
+            parts = [a for a in (base.get(name), el.body.get(name)) if a is not None]
+            components[name] = sum(parts[1:], parts[0]) if parts else np.zeros_like(el.K_e)
+        loads = {}
+        for name in LOAD_COMPONENTS:
+            kind, field = name.split("_", 1)
+            if kind == "fb":
+                loads[name] = el.body.get(name, np.zeros_like(el.f0["s"]))
+            else:
+                loads[name] = (el.f0 if kind == "f0" else el.f1)[field]
         n = self.n_dof
-        self.components = np.empty((1 + len(STIFFNESS_COMPONENTS), n, self._assembler.ldab))
+        self.components = np.empty((N_COMPONENTS, n, self._assembler.ldab))
         self.components[0] = self._assembler.matrix(M_t + el.M_rot)
         for k, name in enumerate(STIFFNESS_COMPONENTS):
             self.components[1 + k] = self._assembler.matrix(components[name])
         self.translational_mass_band = self._assembler.matrix(M_t)
         self.load_stack = np.empty((len(LOAD_COMPONENTS), n))
         for k, name in enumerate(LOAD_COMPONENTS):
-            kind, field = name.split("_")
-            source = el.f0 if kind == "f0" else el.f1
-            self.load_stack[k] = self._assembler.vector(source[field])
+            self.load_stack[k] = self._assembler.vector(loads[name])
         # Clamped-root rows against node 1 (element 0), for the root reactions.
         per = self.dofs.per_node
         r, f = slice(0, per), slice(per, None)  # root and node-1 DOFs of element 0
@@ -305,12 +360,7 @@ class BeamModel:
         self.root_blocks = np.stack(
             [root_mass] + [components[name][0, r, f] for name in STIFFNESS_COMPONENTS]
         )
-        self.root_loads = np.stack(
-            [
-                (el.f0 if name.startswith("f0") else el.f1)[name.split("_")[1]][0, r]
-                for name in LOAD_COMPONENTS
-            ]
-        )
+        self.root_loads = np.stack([loads[name][0, r] for name in LOAD_COMPONENTS])
         self._check_beam_finite(el)
         self._elastic = _ElementElastic.build(self, el.K_e)
         self._phi = shear_parameters(beam)
@@ -331,7 +381,7 @@ class BeamModel:
 
     @property
     def stiffness_stack(self) -> np.ndarray:
-        """:data:`STIFFNESS_COMPONENTS` banded, ``(12, n_dof, ldab)`` (read-only view)."""
+        """:data:`STIFFNESS_COMPONENTS` banded, ``(N_COMPONENTS − 1, n_dof, ldab)`` (read-only)."""
         return self.components[1:]
 
     @property
@@ -419,7 +469,7 @@ class BeamModel:
         return (c @ flat).reshape(self.n_dof, self.ldab)
 
     def damping_band(self, state: SupportState) -> np.ndarray:
-        """Gyroscopic ``C = 2 Σ ωᵢ Gᵢ`` for ``state`` as a band ``(n_dof, ldab)`` (skew)."""
+        """Gyroscopic ``C = Σ ωᵢ (2Gᵢ + Jgᵢ)`` for ``state`` as a band ``(n_dof, ldab)`` (skew)."""
         c = gyro_map() @ np.array(state_scalars(self._check_state(state)))
         return (c @ self.components.reshape(c.size, -1)).reshape(self.n_dof, self.ldab)
 
@@ -582,7 +632,7 @@ class BeamModel:
 
     @property
     def mass(self) -> float:
-        """Total mass of the beam and its tip mass, kg."""
+        """Total mass of the beam and its tip body, kg."""
         return self.beam.mass
 
 

@@ -242,9 +242,12 @@ class Integrator:
         layout = self.model.in_plane_layout()
         planar_damping = not isinstance(damping, ModalDamping) or damping.in_plane()
         vectors = [("initial d0", d0), ("initial v0", v0), ("load", load_vec)]
+        body = self.model.beam.tip_body
+        planar_body = body is None or body.in_plane
         if in_plane is None:
             return bool(
                 mot.in_plane()
+                and planar_body
                 and planar_damping
                 and self._load_fn is None
                 and all(layout.is_zero_outside(x) for _, x in vectors if x is not None)
@@ -256,6 +259,12 @@ class Integrator:
                 raise ValueError(
                     "in_plane=True needs a motion in the b x-y plane (omega along z, root "
                     "acceleration and gravity in the plane); leave in_plane=None to decide"
+                )
+            if not planar_body:
+                raise ValueError(
+                    "in_plane=True needs a tip body symmetric about the b x-y plane "
+                    "(TipBody offset c_z = 0 and inertia J_xz = J_yz = 0): this one couples "
+                    "the in-plane fields to (w, theta_w); leave in_plane=None"
                 )
             if self._load_fn is not None:
                 raise ValueError(

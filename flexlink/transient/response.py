@@ -13,7 +13,7 @@ from ..analysis.energies import Energies
 from ..analysis.energies import energies as _energies
 from ..analysis.reactions import root_wrench
 from ..analysis.stress import Stresses, stresses
-from ..beam import _PROPERTY_NAMES, Beam, SpanProperties
+from ..beam import _PROPERTY_NAMES, Beam, SpanProperties, TipBody
 from ..fe.model import BeamModel
 from . import storage
 from .damping import RayleighDamping
@@ -224,6 +224,13 @@ class Response:
         meta = {
             "theory": beam.theory,
             "tip_mass": beam.tip_mass,
+            "tip_body": None
+            if beam.tip_body is None
+            else {
+                "mass": beam.tip_body.mass,
+                "offset": beam.tip_body.offset.tolist(),
+                "inertia": beam.tip_body.inertia.tolist(),
+            },
             "motion_induced_stiffness": self.model.motion_induced_stiffness,
             "status": self.status,
             "message": self.message,
@@ -259,7 +266,8 @@ class Response:
                     properties=SpanProperties(**props),
                     nodes=f.array("beam_nodes"),
                     theory=meta["theory"],
-                    tip_mass=meta["tip_mass"],
+                    tip_mass=0.0 if meta.get("tip_body") else meta["tip_mass"],
+                    tip_body=TipBody(**meta["tip_body"]) if meta.get("tip_body") else None,
                 )
                 model = BeamModel(
                     beam, motion_induced_stiffness=bool(meta["motion_induced_stiffness"])
