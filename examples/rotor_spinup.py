@@ -1,8 +1,9 @@
 """A three-blade rotor spinning up: the blades' flap and lag response on a coned hub.
 
-The shipped robot ``rotor3``: three 8 m blades (Timoshenko) at 120° on a hub
-of radius 0.6 m, coned 2.5° and pitched 5°. The hub joint follows the
-Kane–Yoo spin-up profile to 30 rpm in 20 s and holds, under gravity. Each
+The shipped robot ``rotor3``: three 8 m blades (Timoshenko) at 120° on a
+horizontal-axis hub of radius 0.6 m, coned 2.5° and pitched 5°. The hub
+joint follows the Kane–Yoo spin-up profile to 30 rpm in 20 s and holds,
+under gravity. Each
 blade is driven by its own root motion (Pinocchio: the hub's rotation seen
 at a coned, pitched root). Gravity makes the blades' loads depend on where
 they are in their turn, so the three blades respond alike but out of

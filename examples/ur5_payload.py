@@ -3,7 +3,7 @@
 The shipped robot ``ur5_flexible``: a UR5 arm (from the ``example-robot-data``
 package) with a 1 m aluminium tube (50 mm, 3 mm wall, Timoshenko) on its tool
 flange and a 0.5 kg payload at the tube's far end. The arm swings its base
-and shoulder through a quintic point-to-point move in 1.5 s and holds. The
+and shoulder through a quintic point-to-point move in 1 s and holds. The
 tube starts in its static sag and is driven by the flange's full 3D motion
 (Pinocchio's frame velocity and classical acceleration, gravity turning with
 the flange). The figure shows the tip deflection in the tube's two bending
@@ -24,8 +24,8 @@ import numpy as np
 import flexlink as fl
 
 Q0 = np.array([0.0, -1.2, 1.4, -0.2, 1.57, 0.0])
-Q1 = np.array([1.4, -0.6, 0.8, -0.2, 1.57, 0.0])
-MOVE = 1.5
+Q1 = np.array([1.6, -0.5, 0.6, -0.2, 1.57, 0.0])
+MOVE = 1.0
 
 
 def compute(dt: float = 1e-3, t_end: float = 2.5, n_elements: int | None = None) -> dict:
@@ -86,8 +86,9 @@ def main() -> None:
     res = out["result"]
     r = res.responses["tube"]
     after = r.t >= MOVE
-    print("UR5 with a 1 m flexible tube and a 0.5 kg payload, quintic swing in 1.5 s")
-    print(f"  static sag of the tip at rest   {1e3 * abs(r.tip('w')[0]):7.2f} mm")
+    print("UR5 with a 1 m flexible tube and a 0.5 kg payload, quintic swing in 1.0 s")
+    sag = 1e3 * np.hypot(r.tip("v")[0], r.tip("w")[0])
+    print(f"  static sag of the tip at rest   {sag:7.2f} mm")
     print(f"  payload off the rigid path, max {1e3 * out['gap'].max():7.2f} mm")
     print(f"  residual after the move, max    {1e3 * out['gap'][after].max():7.2f} mm")
     for j, name in ((1, "shoulder lift"), (2, "elbow")):

@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import flexlink as fl
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -74,3 +76,36 @@ def test_spatial_example_thick_timoshenko_deflects_a_third_more():
     r2 = (4e-7 / 1e-4) / (64 * 2e-7 / 1e-4)
     assert tb["v"] / eb["v"] == pytest.approx(1 + 40 / 11 * E_muG * r2, rel=0.01)
     assert tb["s"] / eb["s"] == pytest.approx(1.0, abs=1e-3)
+
+
+def test_flexible_arm_rings_at_the_forearms_first_mode_after_the_move():
+    # Oracle: once the joints stop, the forearm is a clamped cantilever with its payload:
+    # it vibrates freely at its first in-plane frequency (fl.modes at rest). The period is
+    # read from the upward zero crossings of the tip deflection after the move; with
+    # outputs every 2 ms the crossing times err by < 0.1 ms per period (linear
+    # interpolation), so the frequency agrees to 1 %.
+    ns = _example("flexible_arm")
+    out = ns["compute"](dt=5e-4, t_end=3.0)
+    r = out["result"].responses["forearm"]
+    t, v = r.t, r.tip("v")
+    k = np.flatnonzero((t[:-1] > ns["MOVE"]) & (v[:-1] < 0) & (v[1:] >= 0))
+    tc = t[k] - v[k] * (t[k + 1] - t[k]) / (v[k + 1] - v[k])
+    f = (tc.size - 1) / (tc[-1] - tc[0])
+    assert f == pytest.approx(out["mode_hz"], rel=0.01)
+    res = out["result"]
+    assert np.abs(res.torques).max() > np.abs(res.torques_rigid).max()  # the elastic share
+
+
+def test_ur5_example_starts_on_the_cantilever_sag():
+    # Oracle: at rest the horizontal tube is a Timoshenko cantilever under its weight q
+    # and the payload's P: δ = PL³/3EI + PL/µGA + qL⁴/8EI + qL²/2µGA (the interdependent
+    # element is exact for a uniform beam under these loads): 1e-5, the tube's tilt.
+    ns = _example("ur5_payload")
+    out = ns["compute"](dt=4e-3, t_end=0.02)
+    r = out["result"].responses["tube"]
+    sec = fl.Section.tube(0.05, 0.003)
+    E, G, rho, L, g = 70e9, 26e9, 2700.0, 1.0, 9.81
+    q, P = rho * sec.A * g, 0.5 * g
+    EI, muGA = E * sec.Iy, sec.shear_factor * G * sec.A
+    sag = P * L**3 / (3 * EI) + P * L / muGA + q * L**4 / (8 * EI) + q * L**2 / (2 * muGA)
+    assert np.hypot(r.tip("v")[0], r.tip("w")[0]) == pytest.approx(sag, rel=1e-5)

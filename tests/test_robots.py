@@ -94,37 +94,54 @@ def _two_link(E=70e9, **extra):
 
 def test_rigid_limit_torques_equal_rnea_of_the_rigid_model():
     # Oracle: Pinocchio's rnea on the model with the beam and its payload appended as
-    # one rigid body. A beam 1e6 times stiffer than aluminium deflects 1e6 times less, so
-    # its elastic wrench and the torque difference fall to ~1e-7 of the torques: 1e-6.
+    # one rigid body. A beam 1e6 times stiffer than aluminium follows its support
+    # quasi-statically, 1e6 times closer: the torque difference falls to ~1e-7 of the
+    # torques (measured), so 1e-6. Its modes have ωh ≫ 1 at this dt; the average-
+    # acceleration rule would keep their start-up oscillation (spectral radius 1), so
+    # the run uses generalised-α with ρ∞ = 0, which removes it in one step.
     robot = _two_link(E=70e9 * 1e6)
     traj = fl.JointTrajectory.point_to_point(robot.model, [0.0, 0.2], [1.0, -0.8], 1.0)
-    res = fl.simulate_robot(robot, traj, t_end=1.2, dt=1e-3, output_every=20)
+    res = fl.simulate_robot(robot, traj, t_end=1.2, dt=1e-3, output_every=20,
+                            scheme=fl.GeneralizedAlpha(0.0))  # fmt: skip
     scale = np.abs(res.torques_rigid).max()
     np.testing.assert_allclose(res.torques, res.torques_rigid, rtol=0, atol=1e-6 * scale)
 
 
 def test_flexible_torques_differ_by_the_torque_of_the_elastic_wrench():
-    # Oracle: rnea is linear in the external forces, so τ_flex − τ_rigid = −Σ Jᵀ f_el
-    # with f_el the elastic part of each root wrench (the wrench minus the rigid
-    # body's, computed with d = ḋ = d̈ = 0), J the joint Jacobian (Pinocchio).
+    # Oracle: rnea is linear in the external forces, so τ_flex − τ_rigid = −Jᵀ f_el with
+    # f_el the elastic part of the root wrench: the wrench minus the one the beam would
+    # exert as a rigid body, −(I a + v ×* I v) by Newton–Euler in b (a with gravity),
+    # with I built here from the rod (ρA L at L/2, (ρA L³/3) about y and z) and the
+    # payload; J the parent joint's Jacobian (Pinocchio). Round-off only: 1e-9.
     robot = _two_link()
     traj = fl.JointTrajectory.point_to_point(robot.model, [0.0, 0.2], [1.0, -0.8], 0.6)
     res = fl.simulate_robot(robot, traj, t_end=0.8, dt=1e-3, output_every=25)
     assert np.abs(res.elastic_torques).max() > 1e-3 * np.abs(res.torques_rigid).max()
     link = robot.link("forearm")
     r = res.responses["forearm"]
-    zero = np.zeros_like(r.d)
-    rigid_part = fl.root_wrench(r.model, r.kinematics, zero, zero, zero).vector
-    f_el = res.wrenches["forearm"] - rigid_part
+    L, rhoA = 0.8, 0.216
+    c_pay, m_pay = np.array([L + 0.01, 0.005, 0.0]), 0.2
+    J_pay = np.diag([2e-5, 3e-5, 4e-5])
+    m = rhoA * L + m_pay
+    com = (rhoA * L * np.array([L / 2, 0, 0]) + m_pay * c_pay) / m
+    I_O = np.diag([0.0, rhoA * L**3 / 3, rhoA * L**3 / 3]) + J_pay
+    I_O = I_O + m_pay * (c_pay @ c_pay * np.eye(3) - np.outer(c_pay, c_pay))
+    I_c = I_O - m * (com @ com * np.eye(3) - np.outer(com, com))
+    body = pin.Inertia(m, com, I_c)
     model, data = robot.model, robot.model.createData()
     from flexlink.engine.torques import root_to_joint
 
     jMb = root_to_joint(robot, link)
     j = robot.parent_joint(link)
     for k in range(res.t.size):
+        V, w, A, al, g = r.kinematics[k]
+        vel = pin.Motion(V, w)
+        acc = pin.Motion(A - np.cross(w, V) - g, al)  # spatial a_O, minus gravity
+        f = body * acc + vel.cross(body * vel)
+        f_el = res.wrenches["forearm"][k] + f.vector  # wrench − (−f)
         pin.computeJointJacobians(model, data, res.q[k])
         J = pin.getJointJacobian(model, data, j, pin.LOCAL)
-        f_j = jMb.act(pin.Force(f_el[k, :3], f_el[k, 3:])).vector
+        f_j = jMb.act(pin.Force(f_el[:3], f_el[3:])).vector
         np.testing.assert_allclose(
             res.elastic_torques[k], -J.T @ f_j, rtol=0, atol=1e-9 * np.abs(res.torques).max()
         )

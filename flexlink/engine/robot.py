@@ -425,9 +425,9 @@ def _build_link(model, spec: dict, where: str) -> FlexibleLink:
     if replaces is not None:
         frame_id(model, replaces, f"{where} ({spec['name']!r}): replaces")
     payload = _payload(spec["payload"], f"{where}.payload") if "payload" in spec else None
-    beam = _build_beam(spec, where, payload)
     if "length" in spec and "table" in spec:
         raise ValueError(f"{where}: length comes from the table's last station; drop 'length'")
+    beam = _build_beam(spec, where, payload)
     fMb = _root_placement(spec.get("root", {}), f"{where}.root")
     mis = spec.get("motion_induced_stiffness", True)
     return FlexibleLink(
