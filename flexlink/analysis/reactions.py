@@ -97,8 +97,8 @@ def root_wrench(
     The reaction of the clamped root rows reversed: the inertia of the
     deformation, the gyroscopic, elastic and motion-induced forces, and the
     rigid-motion loads (weight and the inertia of the rigid motion of the
-    beam and its tip mass), so that a very stiff beam gives the rigid-body
-    wrench of a slender rod. The rigid motion's share of the sections'
+    beam and its tip body), so that a very stiff beam gives the rigid-body
+    wrench of a slender rod (and of the body). The rigid motion's share of the sections'
     rotary inertia ``ρI`` is not in the model's loads (they carry ``ρA``
     only) and so not in the wrench; the moment about x is zero (no torsion
     DOF).
