@@ -34,8 +34,14 @@
     <axis xyz="0 0 1"/>
     <limit effort="200" velocity="10" lower="-3.14" upper="3.14"/>
   </joint>
-  <!-- the rigid stand-in for the flexible forearm: no inertial (flexlink carries it) -->
+  <!-- the forearm's rigid stand-in: its inertial is the elbow clamp and motor rotor only
+       (0.3 kg, 0.002 kg m^2 about the joint axis); flexlink carries the forearm itself -->
   <link name="forearm">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0.3"/>
+      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.002"/>
+    </inertial>
     <visual>
       <origin xyz="0.4 0 0" rpy="0 1.5707963 0"/>
       <geometry><cylinder radius="0.01" length="0.8"/></geometry>

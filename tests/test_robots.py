@@ -205,5 +205,3 @@ def test_robot_files_and_inputs_are_checked(tmp_path):
     bad = fl.JointTrajectory.point_to_point(fl.robots.load("hub_beam").model, [0.0], [1.0], 1.0)
     with pytest.raises(ValueError, match="trajectory"):
         fl.simulate_robot(robot, bad, t_end=0.1, dt=0.01)
-    with pytest.raises(ValueError, match="torques"):
-        fl.simulate_robot(robot, torques=np.zeros(2), t_end=0.1, dt=0.01)

@@ -202,7 +202,9 @@ def simulate_robot(
     dt: float | None = None,
     *,
     torques=None,
+    free=None,
     initial="static",
+    rho_inf: float = 1.0,
     **options,
 ) -> RobotResult:
     """Run every flexible link of ``robot`` along a joint trajectory (one-way coupling).
@@ -214,9 +216,23 @@ def simulate_robot(
         The robot's joint motion (see :class:`flexlink.JointTrajectory`).
     t_end, dt : float
         End time and time step, s.
-    initial : "static", "rest" or dict name -> (d0, v0)
+    torques : array (nv,), callable ``tau(t)`` or controller ``tau(t, state)``, optional
+        Joint torques: the run is then two-way coupled (the robot moves under
+        them and the links react on it; :mod:`flexlink.engine.coupled`), and
+        ``trajectory`` may be omitted. ``state`` is a
+        :class:`~flexlink.engine.coupled.RobotState` (joints, each link's
+        deformation); the controller is held over each step.
+    free : sequence of str, optional
+        With ``torques`` and a ``trajectory``: the joints driven by the
+        torques; the others follow the trajectory (their torques are outputs).
+    initial : "static", "rest", dict name -> (d0, v0); or for a torque-driven run
+        (q0, v0) or {"q": q0, "v": v0, "links": "static" or "rest"}
         Each link's initial deformation: the static deflection under the
-        initial support state (default: no start-up transient), zero, or given.
+        initial support state (default: no start-up transient), zero, or given;
+        for a torque-driven run, the robot's initial state (default: the
+        trajectory's start, or the neutral configuration at rest).
+    rho_inf : float
+        Spectral radius of the coupled run's generalised-α (1: average acceleration).
     **options
         Passed to :func:`flexlink.simulate` for every link (``scheme``,
         ``damping``, ``output_every``, ``output_dt``, ``check_stability``,
@@ -230,12 +246,28 @@ def simulate_robot(
 
     if not isinstance(robot, FlexibleRobot):
         raise ValueError(f"robot must be a flexlink FlexibleRobot, got {type(robot).__name__}")
-    if torques is not None:
-        raise ValueError(
-            "torques= (a torque-driven, two-way coupled run) is not available in this version: "
-            "give the joint trajectory (for a rigid forward simulation under torques use "
-            "fl.JointTrajectory.from_torques)"
-        )
+    if torques is not None or free is not None:
+        from .coupled import simulate_coupled
+
+        if t_end is None or dt is None:
+            raise ValueError("t_end and dt are required (s)")
+        links_initial, coupled_initial = "static", None
+        if isinstance(initial, str):
+            links_initial = initial
+        elif isinstance(initial, dict):
+            unknown = set(initial) - {"q", "v", "links"}
+            if unknown:
+                raise ValueError(f"initial has unknown keys {sorted(unknown)}; use q, v, links")
+            if "q" in initial or "v" in initial:
+                q0 = initial.get("q", pinocchio().neutral(robot.model))
+                coupled_initial = (q0, initial.get("v", np.zeros(robot.model.nv)))
+            links_initial = initial.get("links", "static")
+        elif initial is not None:
+            coupled_initial = initial
+        return simulate_coupled(
+            robot, t_end, dt, torques=torques, trajectory=trajectory, free=free,
+            initial=coupled_initial, rho_inf=rho_inf, links_initial=links_initial, **options,
+        )  # fmt: skip
     if trajectory is None:
         raise ValueError("trajectory is required: a fl.JointTrajectory of the robot's model")
     if t_end is None or dt is None:

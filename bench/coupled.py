@@ -1,0 +1,53 @@
+"""Two-way coupling: steps/s of a torque-driven two-link arm with a flexible forearm.
+
+The shipped ``planar_two_link`` robot with its forearm at 10 elements, driven by
+joint torques (every joint free, two-way coupled), beside the one-way run of the
+same arm along the trajectory the coupled run produced (prescribed motion), in
+one process. The issue's target is at least 5,000 steps/s for the coupled run.
+
+Run:  python bench/coupled.py
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+import flexlink as fl
+
+
+def main() -> None:
+    robot = fl.robots.load("planar_two_link")
+    spec = dict(robot.link("forearm").info["spec"])
+    spec["n_elements"] = 10
+    robot = fl.FlexibleRobot.from_urdf(
+        fl.robots.directory() / "planar_two_link.urdf", [spec], name="planar_two_link"
+    )
+
+    def tau(t):
+        return np.array([0.6 * np.sin(2.0 * t), 0.15 * np.cos(3.0 * t)])
+
+    t_end, dt = 1.0, 1e-3
+    fl.simulate_robot(robot, t_end=0.02, dt=dt, torques=tau)  # warm the caches
+    t0 = time.perf_counter()
+    res = fl.simulate_robot(robot, t_end=t_end, dt=dt, torques=tau)
+    wall = time.perf_counter() - t0
+    steps = round(t_end / dt)
+    traj = fl.JointTrajectory.from_samples(robot.model, res.t, res.q, kind="cubic")
+    t0 = time.perf_counter()
+    fl.simulate_robot(robot, traj, t_end=t_end, dt=dt)
+    wall_1 = time.perf_counter() - t0
+    print("planar two-link arm, 10-element flexible forearm, dt = 1 ms, 1 s")
+    print(f"  two-way coupled, torque-driven  {steps / wall:10,.0f} steps/s  (target >= 5,000)")
+    print(f"  one-way, prescribed motion      {steps / wall_1:10,.0f} steps/s")
+    try:
+        import exudyn  # noqa: F401
+
+        print("  Exudyn is installed; its comparison case is not written yet")
+    except ImportError:
+        print("  Exudyn not installed (pip install '.[bench]') : no comparison printed")
+
+
+if __name__ == "__main__":
+    main()
