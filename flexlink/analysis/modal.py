@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse.linalg as spla
@@ -70,6 +70,9 @@ class Modes:
         Mode shapes in the free DOFs, each scaled to unit largest entry.
     dofs : DofMap
         The DOF numbering of the shapes.
+    mass_band : ndarray, optional
+        The model's mass matrix ``M`` (banded), for the kinetic-energy shares of
+        :attr:`labels`; ``None`` weighs every DOF alike.
     """
 
     omega: np.ndarray
@@ -77,6 +80,7 @@ class Modes:
     eigenvalues: np.ndarray
     shapes: np.ndarray
     dofs: DofMap
+    mass_band: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     def __len__(self) -> int:
         return self.omega.size
@@ -113,6 +117,70 @@ class Modes:
         part = {f: nodal[..., self.dofs.local(f)].sum(axis=-1) for f in ("s", "v", "w")}
         total = part["s"] + part["v"] + part["w"]
         return part[name] / np.where(total > 0, total, 1.0)
+
+    def energy_shares(self) -> dict[str, np.ndarray]:
+        """Share of each mode's kinetic energy ``X^H M X`` per mode family, shape (n,) each.
+
+        Families (see :data:`MODE_FAMILIES`): ``"flap"`` the ``w`` plane (``w`` and
+        its rotation), ``"lag"`` the ``v`` plane, ``"axial"`` the stretch ``s``,
+        ``"torsion"`` a twist field ``phi`` when the DOF map has one. The share of
+        a family is ``Re Σ_{i∈F} conj(X_i) (M X)_i / Re X^H M X``; ``M`` is block
+        diagonal per field, so the shares add up to 1.
+        """
+        X = self.shapes
+        if self.mass_band is None:
+            MX = X
+        else:
+            M = self.mass_band
+            MX = (bd.matvec(M, X.real.T) + 1j * bd.matvec(M, X.imag.T)).T
+        energy = np.real(np.conj(X) * MX)
+        total = energy.sum(axis=-1)
+        total = np.where(total > 0, total, 1.0)
+        shares = {}
+        for family, fields in _families(self.dofs).items():
+            idx = np.concatenate([self.dofs.index(f) for f in fields])
+            shares[family] = energy[:, idx].sum(axis=-1) / total
+        return shares
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        """A name per mode, ``"flap 1"``, ``"lag 1"``, ``"axial 1"``, ``"torsion 1"``, ...
+
+        Each mode goes to the family with the largest share of its kinetic
+        energy (:meth:`energy_shares`) and is numbered in frequency order within
+        its family. Convention (a rotor blade along b-x spinning about b-z):
+        ``lag`` (edgewise, in the plane of rotation) is ``v``, ``flap`` (out of
+        that plane) is ``w``.
+        """
+        shares = self.energy_shares()
+        names = list(shares)
+        table = np.array([shares[f] for f in names])
+        count = dict.fromkeys(names, 0)
+        out = []
+        for k in range(len(self)):
+            family = names[int(np.argmax(table[:, k]))]
+            count[family] += 1
+            out.append(f"{family} {count[family]}")
+        return tuple(out)
+
+
+#: Mode families of :attr:`Modes.labels` and the DOF fields that make them up
+#: (a single name: the bending plane of that deflection and its rotation, either theory).
+MODE_FAMILIES = {"flap": "w", "lag": "v", "axial": ("s",), "torsion": ("phi",)}
+
+
+def _families(dofs: DofMap) -> dict[str, tuple[str, ...]]:
+    """The families of :data:`MODE_FAMILIES` that ``dofs`` has, with their field names."""
+    out = {}
+    for family, fields in MODE_FAMILIES.items():
+        if isinstance(fields, str):
+            try:
+                out[family] = dofs.plane_fields(fields)
+            except ValueError:
+                continue
+        elif all(dofs.has(f) for f in fields):
+            out[family] = fields
+    return out
 
 
 @single_threaded
@@ -213,7 +281,7 @@ def modes(
                 "the eigenvalues of this model overflow double precision; check the beam "
                 "(SI units: m, Pa, kg/m³) and the state's omega and acceleration"
             )
-        found = _collect(lam, Z[:N, keep], n, model.dofs)
+        found = _collect(lam, Z[:N, keep], n, model.dofs, model.mass_band)
         if len(found) == n or k >= N:
             return found
         k += 2  # the k-th and (k+1)-th roots belonged to different modes: ask for more
@@ -356,7 +424,9 @@ def _arnoldi(apply, v0: np.ndarray, k: int, tol: float = 1e-13, *, arpack: bool 
     return spla.eigs(op, k=k, which="LM", v0=v0, tol=tol, ncv=ncv, maxiter=ARPACK_MAXITER)
 
 
-def _collect(lam: np.ndarray, X: np.ndarray, n: int, dofs: DofMap) -> Modes:
+def _collect(
+    lam: np.ndarray, X: np.ndarray, n: int, dofs: DofMap, mass_band: np.ndarray | None = None
+) -> Modes:
     """Group eigenvalues into modes: conjugate pairs, or pairs of real roots."""
     scale = np.abs(lam)
     is_real = np.abs(lam.imag) <= 1e-10 * np.maximum(scale, 1e-300)
@@ -378,5 +448,10 @@ def _collect(lam: np.ndarray, X: np.ndarray, n: int, dofs: DofMap) -> Modes:
         if abs(x[j]) > 0:
             shapes[i] = x / x[j]
     return Modes(
-        omega=np.abs(lam_c.imag), growth=lam_c.real, eigenvalues=lam_c, shapes=shapes, dofs=dofs
+        omega=np.abs(lam_c.imag),
+        growth=lam_c.real,
+        eigenvalues=lam_c,
+        shapes=shapes,
+        dofs=dofs,
+        mass_band=mass_band,
     )
