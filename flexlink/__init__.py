@@ -9,8 +9,8 @@ the package is organised by layer, imports pointing down only:
 4. :mod:`.analysis`: static, modes, stresses, reactions, energies;
 5. :mod:`.transient`: schemes, damping, integrator, response;
 6. :mod:`.io` and the adapters :mod:`.engine` (Pinocchio), :mod:`.viewer`
-   (meshcat), :mod:`.rotor`, the only places that import ``pinocchio`` or
-   ``meshcat``, lazily.
+   (meshcat), :mod:`.rotor` (Campbell diagrams, sweeps), the only places that
+   import ``pinocchio``, ``meshcat``, ``pandas`` or ``dask``, lazily.
 """
 
 from .analysis.energies import Energies, energies
@@ -31,6 +31,7 @@ from .motion import (
     SpinUpDown,
     Tabulated,
 )
+from .rotor import CampbellDiagram, Crossing, SweepError, campbell, sweep
 from .state import SupportState
 from .transient.damping import ModalDamping, RayleighDamping
 from .transient.integrator import Integrator, simulate
@@ -39,6 +40,11 @@ from .transient.response import Response, SimulationError
 from .transient.schemes import HHT, GeneralizedAlpha, Newmark, Scheme
 
 __all__ = [
+    "CampbellDiagram",
+    "Crossing",
+    "SweepError",
+    "campbell",
+    "sweep",
     "AxisRotation",
     "ConstantRotation",
     "Energies",

@@ -1,1 +1,11 @@
-"""Adapter layer for rotor-blade studies (blade sections, Campbell diagrams, sweeps)."""
+"""Adapter layer for rotor-blade studies: Campbell diagrams and parameter sweeps.
+
+:func:`campbell` tracks the modes of a spinning beam across speeds
+(:class:`CampbellDiagram`); :func:`sweep` evaluates a function over a parameter
+grid in parallel. pandas, dask and matplotlib are imported lazily, only when used.
+"""
+
+from .campbell import CampbellDiagram, Crossing, campbell
+from .sweep import SweepError, sweep
+
+__all__ = ["CampbellDiagram", "Crossing", "SweepError", "campbell", "sweep"]
