@@ -425,16 +425,16 @@ def _speeds(speeds) -> np.ndarray:
         raise ValueError(f"speeds must be a non-empty 1-D sequence (rad/s), got shape {W.shape}")
     bad = np.flatnonzero(~np.isfinite(W))
     if bad.size:
-        raise ValueError(f"speeds must be finite: speeds[{bad[0]}] = {W[bad[0]]!r}")
+        raise ValueError(f"speeds must be finite: speeds[{bad[0]}] = {float(W[bad[0]])!r}")
     bad = np.flatnonzero(W < 0)
     if bad.size:
-        raise ValueError(f"speeds must be >= 0 rad/s: speeds[{bad[0]}] = {W[bad[0]]!r}")
+        raise ValueError(f"speeds must be >= 0 rad/s: speeds[{bad[0]}] = {float(W[bad[0]])!r}")
     bad = np.flatnonzero(np.diff(W) <= 0)
     if bad.size:
         i = bad[0]
         raise ValueError(
-            f"speeds must be strictly increasing: speeds[{i}] = {W[i]!r} and "
-            f"speeds[{i + 1}] = {W[i + 1]!r}"
+            f"speeds must be strictly increasing: speeds[{i}] = {float(W[i])!r} and "
+            f"speeds[{i + 1}] = {float(W[i + 1])!r}"
         )
     return W
 
