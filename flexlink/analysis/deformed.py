@@ -113,3 +113,81 @@ def tip_pose(model: BeamModel, d, *, scale: float = 1.0) -> np.ndarray:
     out[..., :3, 3] = p
     out[..., 3, 3] = 1.0
     return out
+
+
+class DeformedSampler:
+    """:func:`centre_line` and :func:`rotation_vectors` at fixed span positions, precomputed.
+
+    The same quantities as those functions (equal to round-off), for a
+    viewer that draws many frames at the same stations: the shape functions
+    at ``x`` and at the foreshortening's Gauss points are evaluated once, as
+    matrices, so a frame costs a few small matrix products, and any number
+    of deformations (leading axes of ``d``) go through at once.
+
+    Parameters
+    ----------
+    model : BeamModel
+    x : array (k,), optional
+        Span positions, m (default: the nodes).
+    """
+
+    def __init__(self, model: BeamModel, x=None) -> None:
+        xs = model.beam.nodes if x is None else np.atleast_1d(np.asarray(x, dtype=float))
+        self.model, self.x = model, xs
+        eye = np.eye(model.n_dof)
+        rv, rw = _rotation_names(model)
+        # rows of d -> field at x: interpolate(eye) is (n_dof, k), one column per position
+        self._lin = np.stack(
+            [model.interpolate(eye, name, xs).T for name in ("s", "v", "w", rv, rw)]
+        )  # (5, k, n_dof)
+        # foreshortening: h(x_i) = ½ Σ_g W[i, g] (v'(x_g)² + w'(x_g)²), the Gauss rule of
+        # foreshortening() (full elements below x_i, then the partial element up to x_i)
+        nodes = model.beam.nodes
+        xi, wq = gauss_points()
+        h = np.diff(nodes)
+        xg = (nodes[:-1, None] + h[:, None] * xi[None, :]).ravel()
+        k = np.clip(np.searchsorted(nodes, xs, side="right") - 1, 0, h.size - 1)
+        a = nodes[k]
+        xp = (a[:, None] + (xs - a)[:, None] * xi[None, :]).ravel()
+        pts = np.concatenate([xg, xp])
+        n_full = xg.size
+        W = np.zeros((xs.size, pts.size))
+        full_w = (h[:, None] * wq[None, :]).ravel()
+        for i, ki in enumerate(k):
+            W[i, : ki * xi.size] = full_w[: ki * xi.size]
+            W[i, n_full + i * xi.size : n_full + (i + 1) * xi.size] = (xs[i] - a[i]) * wq
+        self._W = 0.5 * W
+        self._slopes = np.stack(
+            [model.interpolate(eye, "dv", pts).T, model.interpolate(eye, "dw", pts).T]
+        )  # (2, g, n_dof)
+
+    def fields(self, d, *, scale: float = 1.0) -> np.ndarray:
+        """``(s, v, w, θ_v, θ_w)`` at the stations, shape ``(5, ..., k)``."""
+        d = scale * np.asarray(d, dtype=float)
+        return np.einsum("fkn,...n->f...k", self._lin, d)
+
+    def foreshortening(self, d, *, scale: float = 1.0) -> np.ndarray:
+        """``h_v + h_w`` at the stations, shape ``(..., k)`` (as :func:`foreshortening`)."""
+        d = scale * np.asarray(d, dtype=float)
+        sl = np.einsum("pgn,...n->p...g", self._slopes, d)
+        return (sl[0] ** 2 + sl[1] ** 2) @ self._W.T
+
+    def centre_line(self, d, *, scale: float = 1.0) -> np.ndarray:
+        """Points of the deformed neutral axis in ``b``, shape ``(..., k, 3)``."""
+        s, v, w, _, _ = self.fields(d, scale=scale)
+        ux = s - self.foreshortening(d, scale=scale)
+        return np.stack([self.x + ux, v, w], axis=-1)
+
+    def rotation_vectors(self, d, *, scale: float = 1.0) -> np.ndarray:
+        """Section rotation vectors ``(0, −θ_w, θ_v)``, shape ``(..., k, 3)``."""
+        _, _, _, tv, tw = self.fields(d, scale=scale)
+        return np.stack([np.zeros_like(tv), -tw, tv], axis=-1)
+
+    def frames(self, d, *, scale: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+        """``(centre points (..., k, 3), section rotations (..., k, 3, 3))`` in ``b``."""
+        f = self.fields(d, scale=scale)
+        s, v, w, tv, tw = f
+        ux = s - self.foreshortening(d, scale=scale)
+        p = np.stack([self.x + ux, v, w], axis=-1)
+        R = rotation_matrices(np.stack([np.zeros_like(tv), -tw, tv], axis=-1))
+        return p, R

@@ -1,1 +1,40 @@
-"""Adapter layer for meshcat (the only package that may import ``meshcat``, lazily)."""
+"""Adapter layer for meshcat (the only package that may import ``meshcat``, lazily).
+
+* :mod:`.geometry` (pure numpy, no meshcat): tube meshes and segment chains of
+  a deformed beam, sections, the viridis colour map and a colour-bar legend;
+* :mod:`.scene` (pure): what to draw per frame for a Response, a mode or a
+  robot result;
+* :class:`Viewer` (live, in a browser, on 127.0.0.1 only), :func:`export_html`
+  (one standalone HTML file), :class:`LiveCallback` (draws a run in progress).
+
+``import flexlink.viewer`` does not import meshcat; drawing does, and a
+missing meshcat raises :class:`ViewerError` with the install command.
+"""
+
+from ._meshcat import INSTALL_HINT, ViewerError
+from .geometry import SegmentBuilder, Tube, TubeBuilder, TubeSection, colorbar_svg, colormap, tube
+from .scene import Scene, frame_indices, mode_motion, mode_scene, response_scene, robot_scene
+from .viewer import LiveCallback, Viewer, export_html, scene_html, scene_of
+
+__all__ = [
+    "INSTALL_HINT",
+    "LiveCallback",
+    "Scene",
+    "SegmentBuilder",
+    "Tube",
+    "TubeBuilder",
+    "TubeSection",
+    "Viewer",
+    "ViewerError",
+    "colorbar_svg",
+    "colormap",
+    "export_html",
+    "frame_indices",
+    "mode_motion",
+    "mode_scene",
+    "response_scene",
+    "robot_scene",
+    "scene_html",
+    "scene_of",
+    "tube",
+]
