@@ -8,8 +8,11 @@ settles. The conventional linear model (``motion_induced_stiffness=False``)
 loses it and diverges as soon as Ω passes the first bending frequency
 (3.80 rad/s); flexlink says so with an ``InstabilityWarning``.
 
-Run:  python examples/kane_spinup.py [--quick] [--out DIR]
+Run:  python examples/kane_spinup.py [--quick] [--out DIR] [--viz [live|html]]
 Writes ``kane_spinup.png`` (tip deflection and tip stretch, both models).
+``--viz`` shows the Ωs = 6 rad/s stretch-model run in the meshcat viewer after the
+run (a live viewer on 127.0.0.1 until Ctrl-C; ``--viz html`` writes
+``kane_spinup.html`` beside the plot instead, for no browser or server).
 """
 
 from __future__ import annotations
@@ -107,6 +110,13 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="small sizes (CI)")
     here = Path(__file__).resolve().parent
     parser.add_argument("--out", type=Path, default=here / "output", help="PNG directory")
+    parser.add_argument(
+        "--viz",
+        nargs="?",
+        const="live",
+        choices=("live", "html"),
+        help="show the Ωs = 6 run in the viewer (live), or write kane_spinup.html (html)",
+    )
     args = parser.parse_args()
     size = dict(n_elements=8, dt=1e-2) if args.quick else dict(n_elements=16, dt=1e-3)
     result = compute(**size)
@@ -130,6 +140,24 @@ def main() -> None:
     png = args.out / "kane_spinup.png"
     plot(result, png)
     print(f"wrote {png}")
+    if args.viz:
+        show(result[6.0]["stretch"]["response"], args.viz, args.out / "kane_spinup.html")
+
+
+def show(resp: fl.Response, how: str, html: Path) -> None:
+    """The run in the meshcat viewer: live on 127.0.0.1 until Ctrl-C, or as an HTML file."""
+    from flexlink.viewer import Viewer, ViewerError, export_html
+
+    try:
+        if how == "html":
+            print(f"wrote {export_html(resp, html, color_by='deflection')}")
+            return
+        with Viewer() as viewer:
+            viewer.show(resp, color_by="deflection")
+            print("playing the Ωs = 6 rad/s run; Ctrl-C to stop")
+            viewer.play(loop=True)
+    except ViewerError as err:
+        print(f"no viewer: {err}")
 
 
 if __name__ == "__main__":

@@ -160,7 +160,7 @@ def colormap(values, vmin: float | None = None, vmax: float | None = None) -> np
     return np.stack([np.interp(u, grid, _VIRIDIS[:, c]) for c in range(3)], axis=-1)
 
 
-def colorbar_svg(vmin: float, vmax: float, label: str, *, width: int = 70, height: int = 220):
+def colorbar_svg(vmin: float, vmax: float, label: str, *, width: int = 96, height: int = 220):
     """A vertical colour bar legend (viridis, ``vmax`` on top) as a self-contained SVG string."""
     stops = "".join(
         f'<stop offset="{k / (len(_VIRIDIS) - 1):.4f}" stop-color="rgb('

@@ -133,6 +133,7 @@ class _Drawer:
         ]  # fmt: skip
         self.range = self._range(vmin, vmax)
         self._mesh_class = _mesh_with_normals(self.mc)
+        self.animated = False
 
     # ---- colours
     def _range(self, vmin, vmax):
@@ -249,6 +250,13 @@ class _Drawer:
 
     def draw(self, j: int) -> None:
         vis = self.vis
+        if self.animated:  # back from a recorded animation to live frames
+            from meshcat.animation import Animation
+
+            vis.set_animation(Animation(), play=False)
+            for b in self.scene.beams:
+                vis[f"{ROOT}/beams/{_safe(b.name)}/segments"].delete()
+            self.animated = False
         for k, b in enumerate(self.scene.beams):
             geom, mat = self.tube_object(k, j)
             node = f"{ROOT}/beams/{_safe(b.name)}"
@@ -295,7 +303,7 @@ class _Drawer:
                 P = np.eye(4)
                 scale_axis = 0
             for s in range(seg.n):
-                path = f"{node}/seg{s:03d}"
+                path = f"{node}/segments/seg{s:03d}"
                 l0 = float(seg.rest_lengths[s]) * over
                 if sec.kind == "circle":
                     geom = g.Cylinder(l0, sec.radius)
@@ -328,6 +336,7 @@ class _Drawer:
         for body in self.scene.bodies:
             path = f"{ROOT}/bodies/{_safe(body.name)}"
             clip_for(path, transform_tracks(body.placements))
+        self.animated = True
         return anim
 
 
