@@ -166,6 +166,7 @@ class _Drawer:
     def setup(self, *, camera: bool = True, bounds=None) -> None:
         mc, vis = self.mc, self.vis
         vis[ROOT].delete()
+        vis[ROOT].set_transform(np.eye(4))
         for body in self.scene.bodies:
             obj = self._body_object(body)
             if obj is None:
@@ -221,13 +222,20 @@ class _Drawer:
         return 0.5 * (lo + hi), float(max(np.max(hi - lo), 1e-3))
 
     def set_camera(self, direction=(1.0, -1.4, 1.0), bounds=None) -> None:
+        """Look at the scene's centre from ``direction`` (world), at a distance fitting its size.
+
+        meshcat's orbit controls turn about the world origin, so the scene (everything under
+        ``/flexlink``) is shifted horizontally to put its centre there; heights are kept
+        (meshcat's grid stays the floor z = 0).
+        """
         centre, size = self.bounds() if bounds is None else bounds
+        shift = np.eye(4)
+        shift[:2, 3] = -np.asarray(centre, dtype=float)[:2]
+        self.vis[ROOT].set_transform(shift)
         u = np.asarray(direction, dtype=float)
         u /= np.linalg.norm(u)
-        off = 0.9 * size * u + 1e-3
-        T = np.eye(4)
-        T[:3, 3] = centre
-        self.vis["/Cameras/default"].set_transform(T)
+        off = 0.9 * size * u
+        off[2] += float(centre[2])
         # the camera's own node is y-up: world (x, y, z) is local (x, z, −y)
         self.vis["/Cameras/default/rotated/<object>"].set_property(
             "position", [float(off[0]), float(off[2]), float(-off[1])]
