@@ -124,8 +124,10 @@ def test_cli_view_writes_html_and_explains_errors(spin, tmp_path):
     assert done.returncode == 0 and "--color-by" in done.stdout and "--speed" in done.stdout
     bad = tmp_path / "bad.npz"
     bad.write_bytes(b"not a response")
-    done = subprocess.run([sys.executable, "-m", "flexlink", "view", str(bad), "--html", "x.html"],
-                          capture_output=True, text=True, env=env, cwd=tmp_path, timeout=60)  # fmt: skip
+    done = subprocess.run(
+        [sys.executable, "-m", "flexlink", "view", str(bad), "--html", "x.html"],
+        capture_output=True, text=True, env=env, cwd=tmp_path, timeout=60,
+    )  # fmt: skip
     assert done.returncode == 1 and "bad.npz" in done.stderr and "Traceback" not in done.stderr
 
 

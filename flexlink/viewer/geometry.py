@@ -313,9 +313,7 @@ def _tube_faces(n_rings: int, k: int, caps: bool) -> np.ndarray:
         n = n_rings * k
         root = np.stack([np.full(k, n), (np.arange(k) + 1) % k, np.arange(k)], -1)
         last = (n_rings - 1) * k
-        tip = np.stack(
-            [np.full(k, n + 1), last + np.arange(k), last + (np.arange(k) + 1) % k], -1
-        )
+        tip = np.stack([np.full(k, n + 1), last + np.arange(k), last + (np.arange(k) + 1) % k], -1)
         faces = np.concatenate([faces, root, tip])
     return faces.astype(np.uint32)
 

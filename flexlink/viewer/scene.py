@@ -77,7 +77,7 @@ class Scene:
 
 
 def frame_indices(t: np.ndarray, *, fps: float = DEFAULT_FPS, speed: float = 1.0) -> np.ndarray:
-    """Indices into output times ``t`` of the frames shown at ``fps`` with real-time factor ``speed``.
+    """Indices into output times ``t`` of the frames shown at ``fps``, real-time factor ``speed``.
 
     The nearest output to each display time ``t0 + j·speed/fps``; the last
     output is always shown.
@@ -242,7 +242,7 @@ def robot_scene(
 
 
 def _geometry_frame(model, g) -> int:
-    """The frame a geometry object hangs from (its ``parentFrame`` if consistent, else the joint's)."""
+    """The frame a geometry hangs from: its ``parentFrame`` if consistent, else its joint's."""
     f = int(getattr(g, "parentFrame", 0))
     if 0 <= f < len(model.frames) and model.frames[f].parentJoint == g.parentJoint:
         return f

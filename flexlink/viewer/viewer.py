@@ -71,30 +71,10 @@ def scene_of(
 
 def _quaternions(R: np.ndarray) -> np.ndarray:
     """Rotation matrices (..., 3, 3) to quaternions ``[x, y, z, w]`` (three.js order)."""
-    m = R
-    tr = m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2]
-    q = np.empty(R.shape[:-2] + (4,))
-    # Shepperd: the largest of the four squared components, for accuracy
-    cand = np.stack(
-        [1 + tr, 1 + m[..., 0, 0] - m[..., 1, 1] - m[..., 2, 2],
-         1 - m[..., 0, 0] + m[..., 1, 1] - m[..., 2, 2],
-         1 - m[..., 0, 0] - m[..., 1, 1] + m[..., 2, 2]], axis=-1,
-    )  # fmt: skip
-    k = np.argmax(cand, axis=-1)
-    s = np.sqrt(np.maximum(np.take_along_axis(cand, k[..., None], -1)[..., 0], 1e-300)) * 2
-    w = np.where(k == 0, s / 4, 0)
-    x = np.where(k == 1, s / 4, 0)
-    y = np.where(k == 2, s / 4, 0)
-    z = np.where(k == 3, s / 4, 0)
-    a21, a12 = m[..., 2, 1], m[..., 1, 2]
-    a02, a20 = m[..., 0, 2], m[..., 2, 0]
-    a10, a01 = m[..., 1, 0], m[..., 0, 1]
-    w = np.where(k == 0, w, np.select([k == 1, k == 2, k == 3], [a21 - a12, a02 - a20, a10 - a01]) / s)
-    x = np.where(k == 1, x, np.select([k == 0, k == 2, k == 3], [a21 - a12, a01 + a10, a02 + a20]) / s)
-    y = np.where(k == 2, y, np.select([k == 0, k == 1, k == 3], [a02 - a20, a01 + a10, a12 + a21]) / s)
-    z = np.where(k == 3, z, np.select([k == 0, k == 1, k == 2], [a10 - a01, a02 + a20, a12 + a21]) / s)
-    q[..., 0], q[..., 1], q[..., 2], q[..., 3] = x, y, z, w
-    return q
+    from scipy.spatial.transform import Rotation
+
+    R = np.asarray(R, dtype=float)
+    return Rotation.from_matrix(R.reshape(-1, 3, 3)).as_quat().reshape(R.shape[:-2] + (4,))
 
 
 def _hex(rgb) -> int:
@@ -201,7 +181,9 @@ class _Drawer:
             ext = path.lower().rsplit(".", 1)[-1]
             loader = {"stl": g.StlMeshGeometry, "obj": g.ObjMeshGeometry, "dae": g.DaeMeshGeometry}
             if not os.path.exists(path):
-                warnings.warn(f"viewer: mesh file {path} not found; {body.name} is not drawn")
+                warnings.warn(
+                    f"viewer: mesh file {path} not found; {body.name} is not drawn", stacklevel=3
+                )
                 return None
             local[:3, :3] = np.diag(p["mesh_scale"])
             return loader[ext].from_file(path), mat, local
@@ -214,7 +196,9 @@ class _Drawer:
             step = max(1, b.d.shape[0] // 50)
             c = tb.sampler.centre_line(b.d[::step], scale=self.scale)  # (k, m, 3)
             P = b.placements[::step]
-            pts.append((np.einsum("kab,kmb->kma", P[:, :3, :3], c) + P[:, None, :3, 3]).reshape(-1, 3))
+            pts.append(
+                (np.einsum("kab,kmb->kma", P[:, :3, :3], c) + P[:, None, :3, 3]).reshape(-1, 3)
+            )
         for body in self.scene.bodies:
             pts.append(body.placements[:, :3, 3])
         allp = np.concatenate(pts) if pts else np.zeros((1, 3))
@@ -291,8 +275,10 @@ class _Drawer:
         def transform_tracks(T):
             return [
                 AnimationTrack("position", "vector3", frames, T[:, :3, 3].tolist()),
-                AnimationTrack("quaternion", "quaternion", frames, _quaternions(T[:, :3, :3]).tolist()),
-            ]  # fmt: skip
+                AnimationTrack(
+                    "quaternion", "quaternion", frames, _quaternions(T[:, :3, :3]).tolist()
+                ),
+            ]
 
         for k, b in enumerate(self.scene.beams):
             node = f"{ROOT}/beams/{_safe(b.name)}"
@@ -531,16 +517,24 @@ class Viewer:
         mc = meshcat()
         self._proc, zmq_url, web_url = start_server()
         try:
+            import contextlib
+            import io
+
             import zmq
 
-            window = mc.visualizer.ViewerWindow(zmq_url=zmq_url, start_server=False, server_args=[])
+            with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL itself
+                window = mc.visualizer.ViewerWindow(
+                    zmq_url=zmq_url, start_server=False, server_args=[]
+                )
             for sock in (window.zmq_socket,):
                 sock.setsockopt(zmq.RCVTIMEO, int(timeout * 1000))
                 sock.setsockopt(zmq.SNDTIMEO, int(timeout * 1000))
                 sock.setsockopt(zmq.LINGER, 0)
         except Exception as err:  # pragma: no cover - the server answered the URL already
             self._proc.kill()
-            raise ViewerError(f"could not connect to the meshcat server at {zmq_url}: {err}") from err
+            raise ViewerError(
+                f"could not connect to the meshcat server at {zmq_url}: {err}"
+            ) from err
         self.vis = mc.Visualizer(window=window)
         self.url = web_url
         self.zmq_url = zmq_url
@@ -571,7 +565,9 @@ class Viewer:
         try:
             return f(*args, **kwargs)
         except zmq.ZMQError as err:
-            raise ViewerError(f"the meshcat server at {self.zmq_url} does not answer: {err}") from err
+            raise ViewerError(
+                f"the meshcat server at {self.zmq_url} does not answer: {err}"
+            ) from err
 
     # ---- scenes
     def show(
