@@ -15,6 +15,7 @@ import queue
 import subprocess
 import sys
 import threading
+import warnings
 
 INSTALL_HINT = 'the flexlink viewer needs meshcat: pip install "flexlink[viewer]" (meshcat==0.3.2)'
 HOST = "127.0.0.1"
@@ -27,10 +28,13 @@ class ViewerError(RuntimeError):
 def meshcat():
     """The ``meshcat`` module, or a :class:`ViewerError` saying how to install it."""
     try:
-        import meshcat as mc
-        import meshcat.animation  # noqa: F401
-        import meshcat.geometry  # noqa: F401
-        import meshcat.visualizer  # noqa: F401
+        with warnings.catch_warnings():
+            # meshcat 0.3.2 imports zmq.eventloop.ioloop, deprecated by pyzmq: not ours to fix
+            warnings.filterwarnings("ignore", "zmq.eventloop.ioloop", DeprecationWarning)
+            import meshcat as mc
+            import meshcat.animation  # noqa: F401
+            import meshcat.geometry  # noqa: F401
+            import meshcat.visualizer  # noqa: F401
     except ImportError as err:  # meshcat or one of its own dependencies
         raise ViewerError(f"{INSTALL_HINT} ({err})") from err
     return mc
