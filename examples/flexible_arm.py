@@ -12,7 +12,7 @@ bending stress, and the joint torques with the forearm flexible against
 those with it rigid (their difference is the torque of the forearm's
 elastic root wrench).
 
-Run:  python examples/flexible_arm.py [--quick] [--out DIR]
+Run:  python examples/flexible_arm.py [--quick] [--out DIR] [--viz [live|html]]
 Writes ``flexible_arm.png``.
 """
 
@@ -90,6 +90,13 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="small sizes (CI)")
     here = Path(__file__).resolve().parent
     parser.add_argument("--out", type=Path, default=here / "output", help="PNG directory")
+    parser.add_argument(
+        "--viz",
+        nargs="?",
+        const="live",
+        choices=("live", "html"),
+        help="show the run in the meshcat viewer (live), or write flexible_arm.html (html)",
+    )
     args = parser.parse_args()
     out = compute(dt=2e-3, t_end=1.6) if args.quick else compute()
     print("planar two-link arm, flexible forearm, point to point in 0.8 s")
@@ -107,6 +114,10 @@ def main() -> None:
     png = args.out / "flexible_arm.png"
     plot(out, png)
     print(f"wrote {png}")
+    if args.viz:
+        from flexlink.viewer import present
+
+        present(out["result"], args.viz, args.out / "flexible_arm.html", scale=3.0)
 
 
 if __name__ == "__main__":

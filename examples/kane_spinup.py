@@ -146,18 +146,9 @@ def main() -> None:
 
 def show(resp: fl.Response, how: str, html: Path) -> None:
     """The run in the meshcat viewer: live on 127.0.0.1 until Ctrl-C, or as an HTML file."""
-    from flexlink.viewer import Viewer, ViewerError, export_html
+    from flexlink.viewer import present
 
-    try:
-        if how == "html":
-            print(f"wrote {export_html(resp, html, color_by='deflection')}")
-            return
-        with Viewer() as viewer:
-            viewer.show(resp, color_by="deflection")
-            print("playing the Ωs = 6 rad/s run; Ctrl-C to stop")
-            viewer.play(loop=True)
-    except ViewerError as err:
-        print(f"no viewer: {err}")
+    present(resp, how, html, color_by="deflection")
 
 
 if __name__ == "__main__":

@@ -11,7 +11,7 @@ phase; the centrifugal stiffening shows in the flap deflection settling as
 the speed rises. The figure shows flap (w) and lag (v) at each blade's tip
 and the root flap moment of blade 1.
 
-Run:  python examples/rotor_spinup.py [--quick] [--out DIR]
+Run:  python examples/rotor_spinup.py [--quick] [--out DIR] [--viz [live|html]]
 Writes ``rotor_spinup.png``.
 """
 
@@ -72,6 +72,13 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="small sizes (CI)")
     here = Path(__file__).resolve().parent
     parser.add_argument("--out", type=Path, default=here / "output", help="PNG directory")
+    parser.add_argument(
+        "--viz",
+        nargs="?",
+        const="live",
+        choices=("live", "html"),
+        help="show the run in the meshcat viewer (live), or write rotor_spinup.html (html)",
+    )
     args = parser.parse_args()
     out = compute(dt=1e-2, t_end=25.0, step=5e-2) if args.quick else compute()
     res = out["result"]
@@ -85,6 +92,10 @@ def main() -> None:
     png = args.out / "rotor_spinup.png"
     plot(out, png)
     print(f"wrote {png}")
+    if args.viz:
+        from flexlink.viewer import present
+
+        present(out["result"], args.viz, args.out / "rotor_spinup.html", scale=5.0)
 
 
 if __name__ == "__main__":

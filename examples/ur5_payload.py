@@ -10,7 +10,7 @@ the flange). The figure shows the tip deflection in the tube's two bending
 planes, the payload's path in the world against the rigid tube's, and the
 shoulder and elbow torques flexible vs rigid.
 
-Run:  python examples/ur5_payload.py [--quick] [--out DIR]
+Run:  python examples/ur5_payload.py [--quick] [--out DIR] [--viz [live|html]]
 Writes ``ur5_payload.png``.
 """
 
@@ -81,6 +81,13 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="small sizes (CI)")
     here = Path(__file__).resolve().parent
     parser.add_argument("--out", type=Path, default=here / "output", help="PNG directory")
+    parser.add_argument(
+        "--viz",
+        nargs="?",
+        const="live",
+        choices=("live", "html"),
+        help="show the run in the meshcat viewer (live), or write ur5_payload.html (html)",
+    )
     args = parser.parse_args()
     out = compute(dt=4e-3, t_end=2.0) if args.quick else compute()
     res = out["result"]
@@ -100,6 +107,10 @@ def main() -> None:
     png = args.out / "ur5_payload.png"
     plot(out, png)
     print(f"wrote {png}")
+    if args.viz:
+        from flexlink.viewer import present
+
+        present(out["result"], args.viz, args.out / "ur5_payload.html", scale=20.0)
 
 
 if __name__ == "__main__":

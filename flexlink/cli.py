@@ -22,6 +22,20 @@ import sys
 COMMANDS: dict = {}
 
 
+def _load_result(path):
+    """A Response file, or a robot result file (``RobotResult.save``)."""
+    from .transient import storage
+    from .transient.response import Response
+
+    with storage.Reader(path) as f:
+        kind = f.meta.get("kind")
+    if kind == "flexlink.RobotResult/1":
+        from .engine.simulate import RobotResult
+
+        return RobotResult.load(path)
+    return Response.load(path)
+
+
 def command(name: str, help: str, add_arguments):
     """Register ``run(args) -> int`` as subcommand ``name``."""
 
@@ -65,7 +79,7 @@ def _positive(text: str) -> float:
 
 
 def _view_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("file", help="a response file written by Response.save (.npz)")
+    p.add_argument("file", help="a file written by Response.save or RobotResult.save (.npz)")
     p.add_argument("--html", metavar="OUT.html", help="write a standalone HTML file instead")
     p.add_argument("--scale", type=float, default=1.0, help="deformation scale factor (1)")
     p.add_argument("--speed", type=_positive, default=1.0, help="real-time factor (1)")
@@ -83,11 +97,10 @@ def _view_args(p: argparse.ArgumentParser) -> None:
 
 @command("view", "draw a saved response in a browser (meshcat) or as an HTML file", _view_args)
 def _view(args) -> int:
-    from .transient.response import Response
     from .viewer import ViewerError, export_html
     from .viewer.viewer import Viewer
 
-    resp = Response.load(args.file)
+    resp = _load_result(args.file)
     opts = dict(scale=args.scale, color_by=args.color_by, section=args.radius)
     try:
         if args.html:

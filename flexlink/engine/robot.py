@@ -139,6 +139,8 @@ class FlexibleRobot:
             frame_id(model, lk.frame, f"link {lk.name!r}: frame")
         depth = {lk.name: _joint_depth(model, self.parent_joint(lk)) for lk in links}
         self.links = tuple(sorted(links, key=lambda lk: depth[lk.name]))
+        self.source = None  # the robot file, when built from one
+        self.spec = None  # the from_urdf arguments, when built that way
 
     def __repr__(self) -> str:
         names = ", ".join(lk.name for lk in self.links)
@@ -186,7 +188,34 @@ class FlexibleRobot:
         model, collision, visual = _build_urdf(urdf, package_dirs, free_flyer)
         specs = [_check_link_spec(spec, f"links[{k}]") for k, spec in enumerate(links)]
         built = [_build_link(model, spec, f"links[{k}]") for k, spec in enumerate(specs)]
-        return cls(model, built, visual_model=visual, collision_model=collision, name=name)
+        robot = cls(model, built, visual_model=visual, collision_model=collision, name=name)
+        robot.spec = {
+            "urdf": str(Path(urdf).resolve()),
+            "links": [dict(spec) for spec in specs],
+            "package_dirs": [str(d) for d in (package_dirs or [])],
+            "free_flyer": bool(free_flyer),
+            "name": name,
+        }
+        return robot
+
+    def rebuild_info(self) -> dict:
+        """What :meth:`rebuild` needs to build this robot again (stored with saved results)."""
+        if self.source is not None:
+            return {"toml": str(Path(self.source).resolve())}
+        if self.spec is not None:
+            return {"urdf": self.spec}
+        return {}
+
+    @classmethod
+    def rebuild(cls, info: dict) -> FlexibleRobot:
+        """Build a robot from :meth:`rebuild_info`'s answer."""
+        if "toml" in info:
+            return cls.from_toml(info["toml"])
+        if "urdf" in info:
+            sp = info["urdf"]
+            return cls.from_urdf(sp["urdf"], sp["links"], package_dirs=sp["package_dirs"] or None,
+                                 free_flyer=sp["free_flyer"], name=sp["name"])  # fmt: skip
+        raise ValueError("this robot was built in code (FlexibleRobot(...)): it cannot be rebuilt")
 
     @classmethod
     def from_toml(cls, path) -> FlexibleRobot:

@@ -25,6 +25,7 @@ trajectory whatever the links do, and the links react. Within that:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -116,6 +117,80 @@ class RobotResult:
 
     def frame_names(self) -> list[str]:
         return [f.name for f in self.robot.model.frames]
+
+    # ---------------------------------------------------------------- files
+    def save(self, path) -> Path:
+        """Write the result to one ``.npz`` file (read it with :meth:`RobotResult.load`).
+
+        The joint histories, torques and wrenches as arrays, each link's
+        :class:`Response` in its own format inside, and what is needed to
+        rebuild the robot (its robot file, or its URDF and link specifications).
+        Atomic, like :meth:`Response.save`.
+        """
+        import tempfile
+
+        from ..motion import jsonable
+        from ..transient import storage
+
+        path = storage.target_path(path)
+        arrays = {
+            "t": self.t, "q": self.q, "v": self.v, "a": self.a,
+            "torques": self.torques, "torques_rigid": self.torques_rigid,
+        }  # fmt: skip
+        for name, w in self.wrenches.items():
+            arrays[f"wrench:{name}"] = w
+        with tempfile.TemporaryDirectory() as tmp:
+            for name, r in self.responses.items():
+                f = r.save(Path(tmp) / "link.npz")
+                arrays[f"response:{name}"] = np.frombuffer(f.read_bytes(), dtype=np.uint8)
+        meta = {
+            "kind": ROBOT_RESULT,
+            "robot": jsonable(self.robot.rebuild_info()),
+            "robot_name": self.robot.name,
+            "links": list(self.responses),
+            "notes": list(self.notes),
+            "status": getattr(self, "status", "completed"),
+        }
+        return storage.write(path, arrays, storage.json_safe(meta),
+                             encode={"q", "v", "a", "torques", "torques_rigid"})  # fmt: skip
+
+    @classmethod
+    def load(cls, path) -> RobotResult:
+        """Read a file written by :meth:`save`; the robot is rebuilt from its stored source."""
+        import tempfile
+
+        from ..transient import storage
+
+        with storage.Reader(path) as f:
+            meta = f.meta
+            where = repr(str(f.path))
+            if meta.get("kind") != ROBOT_RESULT:
+                raise storage.FileFormatError(
+                    f"{where} is not a robot result file (a Response file? use fl.Response.load)"
+                )
+            try:
+                robot = FlexibleRobot.rebuild(meta["robot"])
+            except (KeyError, ValueError) as err:
+                raise storage.FileFormatError(
+                    f"{where}: its robot cannot be rebuilt ({err})"
+                ) from None
+            arrays = {k: f.array(k) for k in ("t", "q", "v", "a", "torques", "torques_rigid")}
+            responses, wrenches = {}, {}
+            with tempfile.TemporaryDirectory() as tmp:
+                for name in meta["links"]:
+                    p = Path(tmp) / f"{len(responses)}.npz"
+                    p.write_bytes(f.array(f"response:{name}").tobytes())
+                    responses[name] = Response.load(p)
+                    wrenches[name] = f.array(f"wrench:{name}")
+        a = arrays
+        out = cls(robot, a["t"], a["q"], a["v"], a["a"], responses, a["torques"],
+                  a["torques_rigid"], wrenches, list(meta["notes"]))  # fmt: skip
+        out.status = meta.get("status", "completed")
+        return out
+
+
+#: The ``kind`` of a robot result file's meta.
+ROBOT_RESULT = "flexlink.RobotResult/1"
 
 
 def _carrier(robot: FlexibleRobot, fid: int):

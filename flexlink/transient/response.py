@@ -256,6 +256,10 @@ class Response:
         with storage.Reader(path) as f:
             meta = f.meta
             where = repr(str(f.path))
+            if meta.get("kind") == "flexlink.RobotResult/1":
+                raise storage.FileFormatError(
+                    f"{where} is a robot result file: read it with fl.RobotResult.load"
+                )
             try:
                 props = {
                     name: f.array(f"beam_{name}")

@@ -748,3 +748,29 @@ class LiveCallback:
         else:
             self._drawer.scene = scene
         self.viewer._call(self._drawer.draw, 0)
+
+
+def present(obj, how: str = "live", html=None, **options) -> None:
+    """Show a result the way the examples' ``--viz`` does: live, or as one HTML file.
+
+    ``how="live"``: a viewer on 127.0.0.1 plays ``obj`` in a loop until Ctrl-C;
+    ``how="html"``: :func:`export_html` to ``html`` (prints ``wrote <path>``).
+    A viewer that cannot start is reported in one line, never raised: the
+    result it would have shown is already computed and saved elsewhere.
+    """
+    if how not in ("live", "html"):
+        raise ValueError(f"how must be 'live' or 'html', got {how!r}")
+    try:
+        if how == "html":
+            if html is None:
+                raise ValueError("how='html' needs the html file's path")
+            print(f"wrote {export_html(obj, html, **options)}")
+            return
+        with Viewer() as viewer:
+            viewer.show(obj, **options)
+            print("playing; Ctrl-C to stop")
+            viewer.play(loop=True)
+    except ViewerError as err:
+        print(f"no viewer: {err}")
+    except KeyboardInterrupt:
+        print("stopped")
