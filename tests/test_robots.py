@@ -205,3 +205,73 @@ def test_robot_files_and_inputs_are_checked(tmp_path):
     bad = fl.JointTrajectory.point_to_point(fl.robots.load("hub_beam").model, [0.0], [1.0], 1.0)
     with pytest.raises(ValueError, match="trajectory"):
         fl.simulate_robot(robot, bad, t_end=0.1, dt=0.01)
+
+
+def test_a_link_downstream_of_a_stiff_flexible_link_sees_the_rigid_motion():
+    # Oracle: the one-way cascade. The upper arm is made flexible (and 1e6 times stiffer
+    # than steel would need), the forearm downstream is driven by the upper arm's deformed
+    # tip; with the upper arm this stiff the cascade's support motion is the rigid one, so
+    # the forearm responds as when driven rigidly (its deflection to ~1e-6 of itself).
+    # The upper arm also carries the elbow's body as a frozen tip body (noted).
+    urdf = fl.robots.directory() / "planar_two_link.urdf"
+    E = 2e11 * 1e6
+    upper = dict(
+        name="upper", frame="upper_arm", replaces="upper_arm", n_elements=4,
+        table=dict(station=[0.0, 0.5], EA=E * 1e-4, EI_y=E * 1e-8, EI_z=E * 1e-8,
+                   rhoA=1.0, rhoI_y=0.0, rhoI_z=0.0),
+    )  # fmt: skip
+    fore = dict(
+        name="forearm", frame="forearm", replaces="forearm", n_elements=8,
+        table=dict(station=[0.0, 0.8], EA=70e9 * 8e-5, EI_y=70e9 * 2.667e-9,
+                   EI_z=70e9 * 1.067e-10, rhoA=0.216, rhoI_y=0.0, rhoI_z=0.0),
+    )  # fmt: skip
+    both = fl.FlexibleRobot.from_urdf(urdf, [fore, upper])
+    assert [lk.name for lk in both.links] == ["upper", "forearm"]  # base first
+    only = fl.FlexibleRobot.from_urdf(urdf, [fore])
+    traj = fl.JointTrajectory.point_to_point(both.model, [0.0, 0.3], [1.2, -0.6], 0.5)
+    kw = dict(t_end=0.6, dt=1e-3, output_every=20, scheme=fl.GeneralizedAlpha(0.0))
+    casc = fl.simulate_robot(both, traj, **kw)
+    ref = fl.simulate_robot(only, traj, **kw)
+    assert any("cascade" in n for n in casc.notes) and any("frozen" in n for n in casc.notes)
+    a, b = casc.responses["forearm"], ref.responses["forearm"]
+    np.testing.assert_allclose(a.tip("v"), b.tip("v"), rtol=0, atol=1e-6 * np.abs(b.tip("v")).max())
+
+
+def test_the_cascade_motion_agrees_with_its_own_placements():
+    # Oracle: finite differences of the downstream root's placement oMb(t) (which composes
+    # the rigid chain with the upstream tip's deformed pose): V_O = Rᵀ ṗ and [ω]× = Rᵀ Ṙ.
+    # The upstream response is interpolated in time by cubic Hermite from outputs every
+    # 1 ms; the motion differentiates the elastic pose over 1e-6 of the run, the check
+    # over h = 1e-4 s: the two differ by the interpolant's curvature times h² (measured
+    # 3e-5 of ω where the tip swings fastest), so 1e-4 of the speeds.
+    from flexlink.engine.simulate import CascadeMotion
+
+    urdf = fl.robots.directory() / "planar_two_link.urdf"
+    E = 70e9
+    upper = dict(
+        name="upper", frame="upper_arm", replaces="upper_arm", n_elements=4,
+        table=dict(station=[0.0, 0.5], EA=E * 4e-4, EI_y=E * 2e-8, EI_z=E * 1e-9,
+                   rhoA=1.0, rhoI_y=0.0, rhoI_z=0.0),
+    )  # fmt: skip
+    fore = dict(
+        name="forearm", frame="forearm", replaces="forearm", n_elements=6,
+        table=dict(station=[0.0, 0.8], EA=E * 8e-5, EI_y=E * 2.667e-9, EI_z=E * 1.067e-10,
+                   rhoA=0.216, rhoI_y=0.0, rhoI_z=0.0),
+    )  # fmt: skip
+    robot = fl.FlexibleRobot.from_urdf(urdf, [upper, fore])
+    traj = fl.JointTrajectory.point_to_point(robot.model, [0.0, 0.3], [1.2, -0.6], 0.5)
+    res = fl.simulate_robot(robot, traj, t_end=0.4, dt=1e-3)
+    up = res.responses["upper"]
+    assert np.abs(up.tip("v")).max() > 1e-4  # the upstream link really bends
+    rigid = fl.PinocchioMotion(robot.model, "forearm", traj)
+    motion = CascadeMotion(rigid, robot, robot.link("upper"), robot.link("forearm"), up)
+    h = 1e-4
+    for t in (0.1, 0.2, 0.3):
+        V, w, _, _, _ = (np.array(x) for x in motion.kinematics(t))
+        Mm, M0, Mp = (motion.placement(t + s) for s in (-h, 0.0, h))
+        R = M0[:3, :3]
+        pdot = (Mp[:3, 3] - Mm[:3, 3]) / (2 * h)
+        W = R.T @ (Mp[:3, :3] - Mm[:3, :3]) / (2 * h)
+        np.testing.assert_allclose(V, R.T @ pdot, rtol=0, atol=1e-4 * (np.abs(V).max() + 1))
+        np.testing.assert_allclose(w, [W[2, 1], W[0, 2], W[1, 0]], rtol=0,
+                                   atol=1e-4 * (np.abs(w).max() + 1))  # fmt: skip

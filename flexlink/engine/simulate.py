@@ -229,7 +229,11 @@ def _frozen_downstream(robot: FlexibleRobot, link, q0) -> tuple[TipBody | None, 
     model = robot.model
     j = robot.parent_joint(link)
     below = [k for k in range(1, model.njoints) if k != j and _descends(model, k, j)]
-    carried = [k for k in below if _carrier(robot, int(model.frames[_joint_frame(model, k)].id))]
+    carried = []
+    for k in below:
+        found = _carrier(robot, _joint_frame(model, k))
+        if found is not None and found[0].name == link.name:
+            carried.append(k)
     if not carried:
         return link.payload, False
     data = model.createData()
@@ -438,23 +442,31 @@ class CascadeMotion(Motion):
         self._pin = pin
 
     def _elastic(self, t: float):
-        """Upstream tip: relative pose, velocity, acceleration (in the deformed tip frame)."""
+        """The upstream tip's elastic motion: the deformed tip relative to the rigid one
+        (pose, body velocity, body acceleration, by central differences in time)."""
         r = self.response
         m = r.model
         d = r.deformation_at(t)[0]
         h = 1e-6 * max(r.t[-1] - r.t[0], 1e-3)
         t0, t1 = max(t - h, r.t[0]), min(t + h, r.t[-1])
         dm, dp = r.deformation_at(t0)[0], r.deformation_at(t1)[0]
-        M = tip_pose(m, d)
-        Mm, Mp = tip_pose(m, dm), tip_pose(m, dp)
+        # tip_pose is the deformed tip in b (T(L) included): relative to the rigid tip
+        Ti = np.eye(4)
+        Ti[0, 3] = -self._L
+        M = Ti @ tip_pose(m, d)
+        Mm, Mp = Ti @ tip_pose(m, dm), Ti @ tip_pose(m, dp)
         pin = self._pin
         # relative body velocity and acceleration of the tip by central differences
         se3 = lambda A: pin.SE3(A[:3, :3].copy(), A[:3, 3].copy())  # noqa: E731
         X = se3(M)
         vm = pin.log6(se3(Mm).inverse() * X).vector / (t - t0) if t > t0 else None
-        vp = pin.log6(X.inverse() * se3(Mp)).vector / (t1 - t)
-        v_rel = vp if vm is None else 0.5 * (vm + vp)
-        a_rel = np.zeros(6) if vm is None else (vp - vm) / (0.5 * (t1 - t0))
+        vp = pin.log6(X.inverse() * se3(Mp)).vector / (t1 - t) if t1 > t else None
+        if vm is None or vp is None:  # at either end of the response: one-sided
+            v_rel = vp if vm is None else vm
+            a_rel = np.zeros(6)
+        else:
+            v_rel = 0.5 * (vm + vp)
+            a_rel = (vp - vm) / (0.5 * (t1 - t0))
         return X, v_rel, a_rel
 
     def kinematics(self, t: float):
