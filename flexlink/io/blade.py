@@ -1,0 +1,265 @@
+"""The neutral blade table that every study reader produces, and the one bridge to a Beam.
+
+A :class:`BladeTable` holds the section properties of a blade at its spanwise
+stations, in SI units and flexlink's names (``x`` along the span, ``y`` in the
+rotor plane, ``z`` out of it at zero twist): ``EI_y`` is the **flap**
+stiffness (bending out of the rotor plane, deflection ``w``), ``EI_z`` the
+**edge/lag** stiffness (``v``). Readers (TOML studies, BModes decks) fill it;
+:func:`table_to_beam` is the only place that calls :meth:`Beam.from_table`.
+
+The torsion, twist and section-offset columns (``GJ``, ``rhoJ``, ``twist``,
+``cm_*``, ``sc_*``, ``tc_*``) are carried whatever the running flexlink can
+model; :func:`table_to_beam` passes each to ``Beam.from_table`` only when it is
+non-zero and raises a clear error when ``Beam.from_table`` does not accept it
+(:func:`supported_sections`), so readers work unchanged once blade-section
+support lands.
+"""
+
+from __future__ import annotations
+
+import inspect
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
+
+from ..beam import Beam, TipBody
+
+#: Columns every table has (positive), and the optional ones.
+REQUIRED = ("EA", "EI_y", "EI_z", "rhoA")
+OPTIONAL = ("rhoI_y", "rhoI_z", "GA_y", "GA_z", "E")
+#: Blade-section columns (zero means absent), and the keyword group each needs.
+SECTION = ("GJ", "rhoJ", "twist", "cm_y", "cm_z", "sc_y", "sc_z", "tc_y", "tc_z")
+FEATURE = {
+    "GJ": "torsion",
+    "rhoJ": "torsion",
+    "twist": "structural twist",
+    "cm_y": "offsets",
+    "cm_z": "offsets",
+    "sc_y": "offsets",
+    "sc_z": "offsets",
+    "tc_y": "offsets",
+    "tc_z": "offsets",
+}
+#: Sampling of the properties between nodes: linear between stations, or
+#: BModes' value at each element's mid-point held over the element.
+SAMPLINGS = ("linear", "element-midpoint")
+
+
+@dataclass(frozen=True)
+class BladeTable:
+    """Section properties per spanwise station, SI units, flexlink's axes.
+
+    ``station`` (m) runs from 0 at the root; every other field is an array of
+    the same length or ``None``. ``twist`` is in rad (positive about +x), the
+    offsets in m along b's y and z. ``source`` names where the table came
+    from (for messages).
+    """
+
+    station: np.ndarray
+    EA: np.ndarray
+    EI_y: np.ndarray
+    EI_z: np.ndarray
+    rhoA: np.ndarray
+    rhoI_y: np.ndarray | None = None
+    rhoI_z: np.ndarray | None = None
+    GA_y: np.ndarray | None = None
+    GA_z: np.ndarray | None = None
+    E: np.ndarray | None = None
+    GJ: np.ndarray | None = None
+    rhoJ: np.ndarray | None = None
+    twist: np.ndarray | None = None
+    cm_y: np.ndarray | None = None
+    cm_z: np.ndarray | None = None
+    sc_y: np.ndarray | None = None
+    sc_z: np.ndarray | None = None
+    tc_y: np.ndarray | None = None
+    tc_z: np.ndarray | None = None
+    source: str = "blade table"
+
+    def __post_init__(self) -> None:
+        x = np.array(self.station, dtype=float)
+        x.setflags(write=False)
+        object.__setattr__(self, "station", x)
+        for name in REQUIRED + OPTIONAL + SECTION:
+            value = getattr(self, name)
+            if value is None:
+                if name in REQUIRED:
+                    raise ValueError(f"{self.source}: missing column {name!r}")
+                continue
+            arr = np.array(np.broadcast_to(np.asarray(value, dtype=float), x.shape))
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
+
+    @property
+    def length(self) -> float:
+        return float(self.station[-1])
+
+    def columns(self) -> dict:
+        """``{name: array}`` of every column that is given (station first)."""
+        out = {"station": self.station}
+        for name in REQUIRED + OPTIONAL + SECTION:
+            value = getattr(self, name)
+            if value is not None:
+                out[name] = value
+        return out
+
+    def present_sections(self) -> tuple[str, ...]:
+        """The blade-section columns that hold a non-zero value."""
+        return tuple(
+            n for n in SECTION if getattr(self, n) is not None and np.any(getattr(self, n))
+        )
+
+    def without(self, names) -> BladeTable:
+        """A copy with the columns ``names`` removed."""
+        return replace(self, **{n: None for n in names})
+
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, BladeTable):
+            return NotImplemented
+        a, b = self.columns(), other.columns()
+        return a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+
+    __hash__ = None
+
+
+def supported_sections() -> set:
+    """The blade-section keywords the running ``Beam.from_table`` accepts."""
+    accepted = set(inspect.signature(Beam.from_table).parameters)
+    return {n for n in SECTION if n in accepted}
+
+
+def missing_features(table: BladeTable, *, pitch: float = 0.0) -> dict:
+    """``{column: feature}`` of the non-zero blade-section columns this flexlink lacks."""
+    have = supported_sections()
+    present = set(table.present_sections())
+    if pitch != 0.0:
+        present.add("twist")
+    return {n: FEATURE[n] for n in SECTION if n in present and n not in have}
+
+
+def drop_unsupported(table: BladeTable, *, pitch: float = 0.0):
+    """``(table without the columns this flexlink cannot model, dropped names, pitch)``."""
+    missing = missing_features(table, pitch=pitch)
+    if "twist" in missing:
+        pitch = 0.0
+    return table.without(missing), tuple(missing), pitch
+
+
+def _features_message(missing: dict, where: str) -> str:
+    kinds = sorted(set(missing.values()), key=["structural twist", "torsion", "offsets"].index)
+    return (
+        f"{where}: this blade has {' / '.join(kinds)} ({', '.join(missing)}), which needs "
+        "flexlink's blade-section support (Beam.from_table(..., GJ=, rhoJ=, twist=, cm_y=, ...)) "
+        "that this flexlink does not have; drop them explicitly with drop_unsupported=True "
+        "(command line: --drop-unsupported) to study the blade without them"
+    )
+
+
+def element_nodes(nodes, refine: int = 1) -> np.ndarray:
+    """``nodes`` with each element split into ``refine`` equal parts."""
+    nodes = np.asarray(nodes, dtype=float)
+    if isinstance(refine, bool) or not isinstance(refine, (int, np.integer)) or refine < 1:
+        raise ValueError(f"refine must be an integer >= 1, got {refine!r}")
+    if refine == 1:
+        return nodes.copy()
+    t = np.arange(refine) / refine
+    inner = (nodes[:-1, None] + np.diff(nodes)[:, None] * t[None, :]).ravel()
+    return np.append(inner, nodes[-1])
+
+
+#: Width of the ramp between two elements' constant values, relative to the
+#: shortest element: inside the outermost 5-point Gauss point (4.7 % of an
+#: element from its end), so the quadrature never sees it; the tail mass it
+#: shifts is 1e-9 of a jump times an element.
+_STEP = 1e-9
+
+
+def midpoint_table(table: BladeTable, nodes) -> BladeTable:
+    """The table whose properties are constant over each element at their mid-point values.
+
+    This is how BModes samples a deck's section properties. The twist (and,
+    for the record, every blade-section column) stays linear between the
+    original stations, as BModes interpolates the twist at the Gauss points.
+    The result is an ordinary linear table: two stations at each interior
+    node, ``_STEP`` of the shortest element apart.
+    """
+    nodes = np.asarray(nodes, dtype=float)
+    xs = table.station
+    mid = 0.5 * (nodes[:-1] + nodes[1:])
+    delta = _STEP * float(np.diff(nodes).min())
+    stations = np.unique(np.concatenate([xs, nodes, nodes[1:-1] - delta]))
+    # element index of each new station: a station at a node belongs to the element
+    # that starts there (the last node to the last element), one just before it to the
+    # element that ends there
+    elem = np.clip(np.searchsorted(nodes, stations, side="right") - 1, 0, mid.size - 1)
+    out = {}
+    for name, values in table.columns().items():
+        if name == "station":
+            continue
+        if name in SECTION:
+            out[name] = np.interp(stations, xs, values)
+        else:
+            out[name] = np.interp(mid, xs, values)[elem]
+    return BladeTable(station=stations, source=table.source, **out)
+
+
+def table_to_beam(
+    table: BladeTable,
+    *,
+    n_elements: int | None = 20,
+    nodes=None,
+    theory: str = "euler-bernoulli",
+    tip_body: TipBody | None = None,
+    sampling: str = "linear",
+    pitch: float = 0.0,
+) -> Beam:
+    """The :class:`Beam` of ``table``: the one call to :meth:`Beam.from_table`.
+
+    Parameters
+    ----------
+    table : BladeTable
+    n_elements, nodes : mesh (``nodes`` wins when given)
+    theory : str
+    tip_body : TipBody, optional
+    sampling : {"linear", "element-midpoint"}
+        ``"element-midpoint"`` holds each element's properties at their
+        mid-point values (BModes; :func:`midpoint_table`).
+    pitch : float
+        Blade pitch, rad, added to the structural twist.
+
+    The blade-section columns are passed only when non-zero; a ``ValueError``
+    names them when this flexlink's ``Beam.from_table`` lacks them.
+    """
+    if sampling not in SAMPLINGS:
+        raise ValueError(f"sampling must be one of {SAMPLINGS}, got {sampling!r}")
+    missing = missing_features(table, pitch=pitch)
+    if missing:
+        raise ValueError(_features_message(missing, table.source))
+    if nodes is None:
+        if n_elements is None:
+            raise ValueError("give n_elements or nodes")
+        nodes = np.linspace(0.0, table.length, int(n_elements) + 1)
+    nodes = np.asarray(nodes, dtype=float)
+    if sampling == "element-midpoint":
+        table = midpoint_table(table, nodes)
+    kwargs = {n: getattr(table, n) for n in REQUIRED + OPTIONAL if getattr(table, n) is not None}
+    for name in table.present_sections():
+        kwargs[name] = getattr(table, name)
+    if pitch != 0.0:
+        base = kwargs.get("twist", np.zeros_like(table.station))
+        kwargs["twist"] = base + pitch
+    return Beam.from_table(
+        table.station, nodes=nodes, theory=theory, tip_body=tip_body, n_elements=1, **kwargs
+    )
+
+
+def beam_columns(beam: Beam) -> dict:
+    """``{name: array}`` of a beam's property table (for comparisons and files)."""
+    p = beam.properties
+    out = {"station": p.station}
+    for f in fields(p):
+        if f.init and f.name != "station":
+            value = getattr(p, f.name)
+            if value is not None:
+                out[f.name] = np.asarray(value)
+    return out

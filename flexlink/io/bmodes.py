@@ -1,0 +1,291 @@
+"""BModes decks: a ``.bmi`` main input file and its section-properties file, read as BModes does.
+
+The ``.bmi`` format is line-ordered, each value before its label: a comment
+line is skipped verbatim, a value is the first token of the next non-blank
+line (``!`` starts a comment), an array the first ``n`` tokens of one line
+(the order of NREL's BModes and of pyBModes' reader). The section-properties
+file has a title, ``n_secs``, a header and a units line, then 13 columns per
+station: ``sec_loc str_tw tw_iner mass_den flp_iner edge_iner flp_stff
+edge_stff tor_stff axial_stff cg_offst sc_offst tc_offst``.
+
+The deck becomes a :class:`~flexlink.io.study_file.StudySpec` meant to give
+BModes' own numbers first: the deck's mesh (``el_loc``), properties held
+constant over each element at its mid-point (``sampling="element-midpoint"``),
+no rotary inertia in bending (``rhoI_y = rhoI_z = 0``), the torsional inertia
+``flp_iner + edge_iner``, the mass centre at ``cg_offst`` and the tension
+centre at ``tc_offst − sc_offst`` from the beam axis (BModes' shear-centre
+axis, so ``sc = 0``). BModes' chordwise axis and twist run opposite to b-y and
+about −x (pyBModes' sign flip for wind-turbine blades): offsets along y and
+the twist are negated. Where BModes' physics is incomplete flexlink keeps the
+physical model: the tip mass pulls centrifugally, and the tip mass centre sits
+at ``(cm_axial, −cm_loc, 0)`` from the tip (BModes reads ``cm_loc`` into the
+wrong variable). ``docs/theory.md`` §10 lists the differences.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..beam import TipBody
+from .blade import BladeTable
+from .study_file import StudySpec
+
+GENERAL = (
+    "echo",
+    "beam_type",
+    "rot_rpm",
+    "rpm_mult",
+    "radius",
+    "hub_rad",
+    "precone",
+    "bl_thp",
+    "hub_conn",
+    "modepr",
+    "TabDelim",
+    "mid_node_tw",
+)
+TIP = (
+    "tip_mass",
+    "cm_loc",
+    "cm_axial",
+    "ixx_tip",
+    "iyy_tip",
+    "izz_tip",
+    "ixy_tip",
+    "izx_tip",
+    "iyz_tip",
+)
+SCALING = (
+    "sec_mass_mult",
+    "flp_iner_mult",
+    "lag_iner_mult",
+    "flp_stff_mult",
+    "edge_stff_mult",
+    "tor_stff_mult",
+    "axial_stff_mult",
+    "cg_offst_mult",
+    "sc_offst_mult",
+    "tc_offst_mult",
+)
+SEC_COLUMNS = (
+    "sec_loc",
+    "str_tw",
+    "tw_iner",
+    "mass_den",
+    "flp_iner",
+    "edge_iner",
+    "flp_stff",
+    "edge_stff",
+    "tor_stff",
+    "axial_stff",
+    "cg_offst",
+    "sc_offst",
+    "tc_offst",
+)
+
+
+def _strip_comment(line: str) -> str:
+    quote = None
+    for i, ch in enumerate(line):
+        if ch in "'\"":
+            quote = None if quote == ch else (ch if quote is None else quote)
+        elif ch == "!" and quote is None:
+            return line[:i]
+    return line
+
+
+class _Lines:
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.lines = [
+            _strip_comment(s.rstrip("\r\n")) for s in path.read_text("latin-1").splitlines()
+        ]
+        self.pos = 0
+
+    def fail(self, what: str, idx: int | None = None) -> ValueError:
+        idx = self.pos if idx is None else idx
+        idx = min(max(idx, 0), max(len(self.lines) - 1, 0))
+        text = self.lines[idx].strip() if self.lines else ""
+        return ValueError(f"{self.path}: line {idx + 1}: {what} (line reads {text!r})")
+
+    def comment(self) -> None:
+        self.pos += 1
+
+    def text(self) -> str:
+        if self.pos >= len(self.lines):
+            raise self.fail("the file ends where the title was expected")
+        self.pos += 1
+        return self.lines[self.pos - 1].strip()
+
+    def tokens(self, n: int, name: str) -> list[str]:
+        while self.pos < len(self.lines) and not self.lines[self.pos].strip():
+            self.pos += 1
+        if self.pos >= len(self.lines):
+            raise self.fail(f"the file ends where {name} was expected", len(self.lines) - 1)
+        toks = self.lines[self.pos].split()
+        if len(toks) < n:
+            raise self.fail(f"{name} needs {n} values, found {len(toks)}")
+        self.pos += 1
+        return toks[:n]
+
+    def number(self, name: str) -> float:
+        tok = self.tokens(1, name)[0]
+        try:
+            x = float(tok.strip("'\"").replace("d", "e").replace("D", "E"))
+        except ValueError:
+            raise self.fail(f"{name} must be a number, got {tok!r}", self.pos - 1) from None
+        if not math.isfinite(x):
+            raise self.fail(f"{name} must be finite, got {tok!r}", self.pos - 1)
+        return x
+
+
+def read_bmi(path) -> dict:
+    """The values of a ``.bmi`` deck by their BModes names (and ``el_loc``, ``sec_props_file``)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"BModes deck {str(path)!r} does not exist")
+    r = _Lines(path)
+    r.comment()
+    deck: dict = {"title": r.text()}
+    r.comment()
+    r.comment()
+    for name in GENERAL:
+        if name in ("echo", "TabDelim", "mid_node_tw"):
+            deck[name] = r.tokens(1, name)[0].strip("'\"").lower() in ("t", "true")
+        else:
+            deck[name] = r.number(name)
+    r.comment()
+    r.comment()
+    for name in TIP:
+        deck[name] = r.number(name)
+    r.comment()
+    r.comment()
+    deck["id_mat"] = r.number("id_mat")
+    deck["sec_props_file"] = r.tokens(1, "sec_props_file")[0].strip("'\"").replace("\\", "/")
+    r.comment()
+    r.comment()
+    for name in SCALING:
+        deck[name] = r.number(name)
+    r.comment()
+    r.comment()
+    n = r.number("nselt")
+    if n != int(n) or n < 1:
+        raise r.fail(f"nselt must be a whole number >= 1, got {n!r}", r.pos - 1)
+    deck["nselt"] = int(n)
+    r.comment()
+    toks = r.tokens(deck["nselt"] + 1, "el_loc")
+    try:
+        deck["el_loc"] = np.array([float(t) for t in toks])
+    except ValueError:
+        raise r.fail("el_loc must be numbers", r.pos - 1) from None
+    deck["source"] = path
+    return deck
+
+
+def read_sec_props(path) -> dict:
+    """The columns of a BModes section-properties file by their BModes names."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"BModes section-properties file {str(path)!r} does not exist")
+    lines = [s for s in path.read_text("latin-1").splitlines() if s.strip()]
+    if len(lines) < 5:
+        raise ValueError(f"{path}: too short for a section-properties file")
+    try:
+        n = int(lines[1].split()[0])
+    except (ValueError, IndexError):
+        raise ValueError(f"{path}: line 2 must start with n_secs, reads {lines[1]!r}") from None
+    rows = []
+    for text in lines[4:]:
+        toks = text.split()
+        if len(toks) < 13:
+            break
+        try:
+            rows.append([float(t.replace("d", "e").replace("D", "E")) for t in toks[:13]])
+        except ValueError:
+            break
+    if len(rows) != n:
+        raise ValueError(f"{path}: n_secs = {n} but {len(rows)} data rows follow")
+    arr = np.array(rows)
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{path}: non-finite section properties")
+    return {name: arr[:, k] for k, name in enumerate(SEC_COLUMNS)}
+
+
+def read_bmodes_study(path) -> StudySpec:
+    """A :class:`StudySpec` of a BModes blade deck (cantilevered, ``beam_type = 1``)."""
+    deck = read_bmi(path)
+    path = deck["source"]
+    if deck["beam_type"] != 1:
+        raise ValueError(f"{path}: beam_type = {deck['beam_type']:g}; flexlink reads blades (1)")
+    if deck["hub_conn"] != 1:
+        raise ValueError(
+            f"{path}: hub_conn = {deck['hub_conn']:g}; flexlink's beam is clamped at the root (1)"
+        )
+    sec_path = Path(deck["sec_props_file"])
+    if not sec_path.is_absolute():
+        sec_path = path.parent / sec_path
+    sp = read_sec_props(sec_path)
+    span = deck["radius"] - deck["hub_rad"]
+    if not span > 0:
+        raise ValueError(f"{path}: radius - hub_rad = {span!r} must be > 0")
+    loc = sp["sec_loc"]
+    if loc[0] != 0.0 or not math.isclose(loc[-1], 1.0) or np.any(np.diff(loc) <= 0):
+        raise ValueError(f"{sec_path}: sec_loc must rise strictly from 0 to 1")
+    el = deck["el_loc"]
+    if el[0] != 0.0 or not math.isclose(el[-1], 1.0) or np.any(np.diff(el) <= 0):
+        raise ValueError(f"{path}: el_loc must rise strictly from 0 to 1")
+    m = {k: deck[k] for k in SCALING}
+    table = BladeTable(
+        station=loc * span,
+        rhoA=sp["mass_den"] * m["sec_mass_mult"],
+        EI_y=sp["flp_stff"] * m["flp_stff_mult"],
+        EI_z=sp["edge_stff"] * m["edge_stff_mult"],
+        EA=sp["axial_stff"] * m["axial_stff_mult"],
+        rhoI_y=0.0,
+        rhoI_z=0.0,
+        GJ=sp["tor_stff"] * m["tor_stff_mult"],
+        rhoJ=sp["flp_iner"] * m["flp_iner_mult"] + sp["edge_iner"] * m["lag_iner_mult"],
+        twist=-np.radians(sp["str_tw"]),
+        cm_y=-sp["cg_offst"] * m["cg_offst_mult"],
+        tc_y=-(sp["tc_offst"] * m["tc_offst_mult"] - sp["sc_offst"] * m["sc_offst_mult"]),
+        source=str(path),
+    )
+    tip = None
+    if deck["tip_mass"] < 0:
+        raise ValueError(f"{path}: tip_mass must be >= 0, got {deck['tip_mass']!r}")
+    J = np.array(
+        [
+            [deck["izz_tip"], -deck["iyz_tip"], deck["izx_tip"]],
+            [-deck["iyz_tip"], deck["iyy_tip"], -deck["ixy_tip"]],
+            [deck["izx_tip"], -deck["ixy_tip"], deck["ixx_tip"]],
+        ]
+    )
+    if deck["tip_mass"] > 0 or np.any(J):
+        try:
+            tip = TipBody(
+                deck["tip_mass"], offset=(deck["cm_axial"], -deck["cm_loc"], 0.0), inertia=J
+            )
+        except ValueError as err:
+            raise ValueError(f"{path}: tip mass: {err}") from None
+    rpm = deck["rot_rpm"] * deck["rpm_mult"]
+    if rpm < 0:
+        raise ValueError(f"{path}: rot_rpm * rpm_mult = {rpm!r} must be >= 0")
+    return StudySpec(
+        table=table,
+        nodes=el * span,
+        theory="euler-bernoulli",
+        sampling="element-midpoint",
+        tip_body=tip,
+        hub_radius=max(deck["hub_rad"], 0.0),
+        precone=math.radians(deck["precone"]),
+        pitch=-math.radians(deck["bl_thp"]),
+        speeds_rpm=np.array([rpm]),
+        rpm=rpm,
+        run={"modes": int(min(max(deck["modepr"], 1), 20)), "coriolis": False},
+        title=deck["title"],
+        source=path,
+        kind="bmodes",
+    )
