@@ -31,7 +31,7 @@ from .motion import (
     SpinUpDown,
     Tabulated,
 )
-from .rotor import CampbellDiagram, Crossing, SweepError, campbell, sweep
+from .rotor import CampbellDiagram, Crossing, Study, SweepError, campbell, load_study, sweep
 from .state import SupportState
 from .transient.damping import ModalDamping, RayleighDamping
 from .transient.integrator import Integrator, simulate
@@ -42,8 +42,10 @@ from .transient.schemes import HHT, GeneralizedAlpha, Newmark, Scheme
 __all__ = [
     "CampbellDiagram",
     "Crossing",
+    "Study",
     "SweepError",
     "campbell",
+    "load_study",
     "sweep",
     "AxisRotation",
     "ConstantRotation",

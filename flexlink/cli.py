@@ -111,3 +111,265 @@ def _view(args) -> int:
     except ViewerError as err:
         print(f"flexlink view: {err}", file=sys.stderr)
         return 2
+
+
+# ---------------------------------------------------------------- studies
+def _study_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", help="a study file (.toml) or a BModes deck (.bmi)")
+    p.add_argument(
+        "--refine", type=int, default=1, help="split each element of the file's mesh into k (1)"
+    )
+    p.add_argument(
+        "--drop-unsupported",
+        action="store_true",
+        help="leave out torsion/twist/offsets when this flexlink cannot model them",
+    )
+
+
+def _bad_input(run):
+    """Bad input (a ValueError): a one-line message and exit code 2, no traceback."""
+
+    def wrapped(args) -> int:
+        try:
+            return run(args)
+        except ValueError as err:
+            text = " ".join(str(err).split())
+            print(f"flexlink {args.command}: {text}", file=sys.stderr)
+            return 2
+
+    wrapped.__name__ = run.__name__
+    wrapped.__doc__ = run.__doc__
+    return wrapped
+
+
+def _load(args):
+    from .rotor.study import load_study
+
+    if args.refine < 1:
+        raise ValueError(f"--refine must be >= 1, got {args.refine}")
+    study = load_study(args.file, refine=args.refine, drop_unsupported=args.drop_unsupported)
+    if study.dropped:
+        print(f"note: left out {', '.join(study.dropped)} (--drop-unsupported)", file=sys.stderr)
+    return study
+
+
+def _rpm_arg(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a speed in rpm, got {text!r}") from None
+    if not value >= 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0 rpm, got {text}")
+    return value
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {text}")
+    return value
+
+
+def _modes_args(p: argparse.ArgumentParser) -> None:
+    _study_args(p)
+    p.add_argument("--n", type=_count, help="number of modes (the study's run.modes, else 6)")
+    p.add_argument("--rpm", type=_rpm_arg, help="rotor speed, rpm (the study's run.rpm)")
+    p.add_argument("--no-coriolis", action="store_true", help="drop the gyroscopic terms")
+    p.add_argument("--json", metavar="OUT.json", help="also write the modes as JSON")
+    p.add_argument("--elastodyn", metavar="OUT.dat", help="also write ElastoDyn mode shapes")
+
+
+@command("modes", "natural frequencies of a blade study at one speed", _modes_args)
+@_bad_input
+def _modes(args) -> int:
+    from .rotor.study import modes_record, write_modes_json
+
+    study = _load(args)
+    coriolis = False if args.no_coriolis else None
+    modes = study.modes(n=args.n, coriolis=coriolis, rpm=args.rpm)
+    rpm = study.modes_rpm if args.rpm is None else args.rpm
+    rec = modes_record(modes, rpm)
+    print(f"{study!r}\nmodes at {rpm:g} rpm:")
+    for label, f, g in zip(rec["labels"], rec["frequency_hz"], rec["growth"], strict=True):
+        flag = "  UNSTABLE" if g > 1e-9 * max(f, 1.0) else ""
+        print(f"  {label:<10} {f:12.6f} Hz{flag}")
+    if args.json:
+        print(f"wrote {write_modes_json(args.json, modes, rpm)}")
+    if args.elastodyn:
+        print(f"wrote {study.write_elastodyn(args.elastodyn, rpm=rpm)}")
+    return 0
+
+
+def _speeds_arg(text: str):
+    from .io.study_file import speed_list
+
+    return speed_list(_grid_values(text, "--rpm"), "--rpm")
+
+
+def _grid_values(text: str, where: str):
+    """``a:b:n`` (n values from a to b) or ``a,b,c``."""
+    try:
+        if ":" in text:
+            a, b, n = text.split(":")
+            import numpy as np
+
+            if int(n) < 1:
+                raise ValueError
+            return [float(v) for v in np.linspace(float(a), float(b), int(n))]
+        values = [float(v) if any(c in v for c in ".eE") else int(v) for v in text.split(",")]
+        return values
+    except ValueError:
+        raise ValueError(
+            f"{where}: {text!r} must be start:stop:count or a comma-separated list of numbers"
+        ) from None
+
+
+def _campbell_args(p: argparse.ArgumentParser) -> None:
+    _study_args(p)
+    p.add_argument("--rpm", help="speeds, rpm: start:stop:count or a,b,c (the study's speeds)")
+    p.add_argument("--n", type=_count, help="number of tracked modes (run.modes, else 6)")
+    p.add_argument("--no-coriolis", action="store_true", help="drop the gyroscopic terms")
+    p.add_argument("--plot", metavar="OUT.png", help="write the diagram (matplotlib)")
+    p.add_argument("--csv", metavar="OUT.csv", help="write the frequencies as CSV")
+    p.add_argument("--json", metavar="OUT.json", help="write the diagram as JSON")
+
+
+@command("campbell", "Campbell diagram of a blade study", _campbell_args)
+@_bad_input
+def _campbell(args) -> int:
+    study = _load(args)
+    rpm = None if args.rpm is None else _speeds_arg(args.rpm)
+    cd = study.campbell(rpm, n=args.n, coriolis=False if args.no_coriolis else None)
+    print(f"{study!r}\n{cd.speeds.size} speeds, {len(cd.labels)} modes: {', '.join(cd.labels)}")
+    per_rev = study.run_options.get("campbell", {}).get("per_rev")
+    for c in cd.crossings(*([per_rev] if per_rev else [])):
+        print(f"  {c.per_rev}P crosses {c.mode} at {c.speed_rpm:.2f} rpm ({c.frequency_hz:.4f} Hz)")
+    for label, lo, hi in cd.unstable_ranges():
+        print(f"  {label} unstable from {lo:g} to {hi:g} rpm")
+    if args.plot:
+        cd.plot(args.plot, **({"per_rev": per_rev} if per_rev else {}))
+        print(f"wrote {args.plot}")
+    if args.csv:
+        print(f"wrote {cd.to_csv(args.csv)}")
+    if args.json:
+        print(f"wrote {cd.to_json(args.json)}")
+    return 0
+
+
+def _simulate_args(p: argparse.ArgumentParser) -> None:
+    _study_args(p)
+    p.add_argument("--out", metavar="OUT.npz", required=True, help="response file to write")
+    p.add_argument("--speed-rpm", type=_rpm_arg, help="final speed (run.spin_up.speed_rpm)")
+    p.add_argument("--ramp", type=_positive, help="ramp time, s (run.spin_up.ramp_s)")
+    p.add_argument("--t-end", type=_positive, help="end time, s (run.spin_up.t_end_s)")
+    p.add_argument("--dt", type=_positive, help="time step, s (run.spin_up.dt_s, else 0.01)")
+    p.add_argument("--output-dt", type=_positive, help="output interval, s (every step)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+@command("simulate", "spin-up of a blade study from rest (a saved Response)", _simulate_args)
+@_bad_input
+def _simulate(args) -> int:
+    study = _load(args)
+    resp = study.simulate(
+        speed_rpm=args.speed_rpm,
+        ramp_s=args.ramp,
+        t_end_s=args.t_end,
+        dt_s=args.dt,
+        output_dt_s=args.output_dt,
+        progress=False if args.no_progress else None,
+    )
+    path = resp.save(args.out)
+    tip = resp.tip("w")
+    print(
+        f"{study!r}\n{resp.status}: {resp.t.size} outputs to t = {resp.t[-1]:g} s; "
+        f"tip flap {tip[-1]:.6g} m, lag {resp.tip('v')[-1]:.6g} m at the end"
+    )
+    print(f"wrote {path}")
+    return 0
+
+
+def _sweep_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", help="a study file (.toml)")
+    p.add_argument(
+        "--grid",
+        action="append",
+        required=True,
+        metavar="KEY=VALUES",
+        help="a swept key and its values, start:stop:count or a,b,c (repeatable); KEY is "
+        "speed_rpm or a study key (length_m, rotor.precone_deg, ...)",
+    )
+    p.add_argument("--n", type=_count, default=6, help="modes per point (6)")
+    p.add_argument("--no-coriolis", action="store_true", help="drop the gyroscopic terms")
+    p.add_argument("--workers", type=_count, help="processes (default: every core; 1: serial)")
+    p.add_argument("--out", metavar="OUT.csv", required=True, help="the table to write (CSV)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+@command("sweep", "frequencies of a TOML study over a grid of speeds and keys", _sweep_args)
+@_bad_input
+def _sweep(args) -> int:
+    import functools
+    from pathlib import Path
+
+    from .io.study_file import _read_toml, study_from_dict
+    from .rotor.study import override, study_point
+    from .rotor.sweep import sweep
+
+    path = Path(args.file)
+    if path.suffix.lower() == ".bmi":
+        raise ValueError("sweep reads TOML studies (convert the deck, or use campbell)")
+    if not path.is_file():
+        raise ValueError(f"study file {str(path)!r} does not exist")
+    doc = _read_toml(path)
+    grid = {}
+    for item in args.grid:
+        key, sep, values = item.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"--grid {item!r} must read KEY=VALUES")
+        key = key.strip()
+        grid[key] = _grid_values(values, f"--grid {key}")
+    # every grid value must make a valid study before any work starts
+    for key, values in grid.items():
+        for v in values:
+            if key == "speed_rpm":
+                if v < 0:
+                    raise ValueError(f"--grid speed_rpm: {v!r} must be >= 0")
+                continue
+            try:
+                study_from_dict(override(doc, key, v), source=str(path))
+            except ValueError as err:
+                raise ValueError(f"--grid {key}={v!r}: {err}") from None
+    study_from_dict(doc, source=str(path))
+    fn = functools.partial(study_point, doc, str(path), args.n, not args.no_coriolis)
+    executor = "serial" if args.workers == 1 else None
+    if args.workers and args.workers > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        executor = ProcessPoolExecutor(args.workers)
+    try:
+        table = sweep(fn, grid, executor=executor, progress=False if args.no_progress else None)
+    finally:
+        if hasattr(executor, "shutdown"):
+            executor.shutdown()
+    _write_csv(args.out, table)
+    n_rows = len(next(iter(table.values()))) if isinstance(table, dict) else len(table)
+    print(f"{n_rows} points of {', '.join(grid)}\nwrote {args.out}")
+    return 0
+
+
+def _write_csv(path, table) -> None:
+    if hasattr(table, "to_csv"):
+        table.to_csv(path, index=False)
+        return
+    import csv
+
+    names = list(table)
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(names)
+        for row in zip(*(table[n] for n in names), strict=True):
+            w.writerow(row)

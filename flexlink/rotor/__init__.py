@@ -6,6 +6,15 @@ grid in parallel. pandas, dask and matplotlib are imported lazily, only when use
 """
 
 from .campbell import CampbellDiagram, Crossing, campbell
+from .study import Study, load_study
 from .sweep import SweepError, sweep
 
-__all__ = ["CampbellDiagram", "Crossing", "SweepError", "campbell", "sweep"]
+__all__ = [
+    "CampbellDiagram",
+    "Crossing",
+    "Study",
+    "SweepError",
+    "campbell",
+    "load_study",
+    "sweep",
+]

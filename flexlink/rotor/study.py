@@ -1,0 +1,345 @@
+"""Rotor-blade studies from a file: :func:`load_study` and :class:`Study`.
+
+A study file (TOML, or a BModes ``.bmi`` deck with its section-properties
+file; :mod:`flexlink.io.study_file`, :mod:`flexlink.io.bmodes`) names a blade,
+its rotor and what to run. :class:`Study` builds the :class:`BeamModel` once and
+runs modes, Campbell diagrams, spin-ups and ElastoDyn mode-shape fits on it.
+
+Rotor geometry: the blade lies along b-x, the rotor axis at zero precone is
+``rotor.axis`` (default b-z, so ``w`` is flap and ``v`` lag). A precone ``β``
+tilts the blade out of the rotor plane toward the axis direction: in b the
+spin axis is ``cos β·a + sin β·x̂`` and the root sits at ``hub_radius`` along
+``cos β·x̂ − sin β·a`` from it.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..fe.model import BeamModel
+from ..io.blade import drop_unsupported, element_nodes, table_to_beam
+from ..io.bmodes import read_bmodes_study
+from ..io.study_file import StudySpec, read_toml_study, study_from_dict
+from ..motion import SpinUp
+from ..state import SupportState
+from .campbell import PER_REV, campbell
+from .elastodyn import ELASTODYN_MODES, fit_mode_shape, write_block
+
+RPM = math.pi / 30.0
+
+
+def load_study(path, *, refine: int = 1, drop_unsupported: bool = False) -> Study:
+    """Read a study: a TOML file, or a BModes ``.bmi`` deck (by its suffix).
+
+    Parameters
+    ----------
+    path : str or Path
+    refine : int
+        Split each element of the file's mesh into ``refine`` (a BModes deck's
+        properties are then held at the refined elements' mid-points): the
+        converged answer of the same blade.
+    drop_unsupported : bool
+        Study the blade without the blade-section properties (torsion, twist,
+        offsets) this flexlink cannot model, instead of raising; the dropped
+        columns are in ``Study.dropped``.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"study file {str(path)!r} does not exist")
+    if path.suffix.lower() == ".bmi":
+        spec = read_bmodes_study(path)
+    else:
+        spec = read_toml_study(path)
+    return Study(spec, refine=refine, drop_unsupported=drop_unsupported)
+
+
+class Study:
+    """A blade study: the model built once, and what the file asks to run.
+
+    Attributes
+    ----------
+    spec : StudySpec
+        The file's contents in SI units.
+    beam : Beam
+    model : BeamModel
+    rpm : ndarray
+        The study's speeds, rpm (``run.speeds_rpm``; a BModes deck's ``rot_rpm``).
+    modes_rpm : float
+        The speed of :meth:`modes` by default (``run.rpm``, else the first speed).
+    dropped : tuple of str
+        Blade-section columns left out (``drop_unsupported=True``).
+    """
+
+    def __init__(self, spec: StudySpec, *, refine: int = 1, drop_unsupported: bool = False):
+        self.spec = spec
+        table, pitch, self.dropped = spec.table, spec.pitch, ()
+        if drop_unsupported:
+            table, self.dropped, pitch = _drop(table, pitch=pitch)
+        self.table = table
+        nodes = element_nodes(spec.nodes, refine)
+        self.beam = table_to_beam(
+            table,
+            nodes=nodes,
+            theory=spec.theory,
+            tip_body=spec.tip_body,
+            sampling=spec.sampling,
+            pitch=pitch,
+        )
+        self.model = BeamModel(self.beam)
+        self.rpm = np.asarray(spec.speeds_rpm, dtype=float)
+        self.modes_rpm = float(spec.rpm if spec.rpm is not None else self.rpm[0])
+        b = spec.precone
+        a = np.asarray(spec.axis, dtype=float)
+        x = np.array([1.0, 0.0, 0.0])
+        self.axis = math.cos(b) * a + math.sin(b) * x
+        self.hub_axis = math.cos(b) * x - math.sin(b) * a
+
+    def __repr__(self) -> str:
+        src = self.spec.source.name if self.spec.source else "study"
+        return (
+            f"Study({src!r}, {self.beam.n_elements} {self.beam.theory} elements, "
+            f"L = {self.beam.length:g} m, speeds {self.rpm[0]:g}..{self.rpm[-1]:g} rpm)"
+        )
+
+    @property
+    def run_options(self) -> dict:
+        return self.spec.run
+
+    # -------------------------------------------------------------- analyses
+    def state(self, rpm: float) -> SupportState:
+        """The support state spinning at ``rpm``."""
+        rpm = _rpm(rpm)
+        return SupportState.rotation(
+            omega=rpm * RPM * self.axis,
+            hub_radius=self.spec.hub_radius,
+            hub_axis=self.hub_axis,
+        )
+
+    def modes(self, n: int | None = None, coriolis: bool | None = None, rpm: float | None = None):
+        """Modes at ``rpm`` (default ``modes_rpm``): a one-speed :func:`campbell` (labelled)."""
+        cd = self.campbell([self.modes_rpm if rpm is None else rpm], n=n, coriolis=coriolis)
+        from ..analysis.modal import Modes
+
+        return Modes(
+            omega=cd.omega[0],
+            growth=cd.growth[0],
+            eigenvalues=cd.eigenvalues[0],
+            shapes=cd.shapes[0],
+            dofs=self.model.dofs,
+            mass_band=self.model.mass_band,
+        )
+
+    def campbell(self, rpm=None, n: int | None = None, coriolis: bool | None = None, **kwargs):
+        """The Campbell diagram over ``rpm`` (default the study's speeds)."""
+        speeds = self.rpm if rpm is None else np.atleast_1d(np.asarray(rpm, dtype=float))
+        for k, s in enumerate(speeds):
+            _rpm(s, f"rpm[{k}]")
+        n = self.spec.run.get("modes", 6) if n is None else n
+        n = min(int(n), self.model.n_dof)
+        coriolis = self.spec.run.get("coriolis", True) if coriolis is None else coriolis
+        return campbell(
+            self.model,
+            speeds * RPM,
+            axis=self.axis,
+            n=n,
+            hub_radius=self.spec.hub_radius,
+            hub_axis=self.hub_axis,
+            coriolis=coriolis,
+            **kwargs,
+        )
+
+    def spin_up_motion(self, speed_rpm: float, ramp_s: float) -> SpinUp:
+        return SpinUp(
+            axis=self.axis,
+            omega_final=_rpm(speed_rpm, "speed_rpm") * RPM,
+            ramp_time=ramp_s,
+            hub_radius=self.spec.hub_radius,
+            hub_axis=self.hub_axis,
+        )
+
+    def simulate(
+        self,
+        speed_rpm: float | None = None,
+        ramp_s: float | None = None,
+        t_end_s: float | None = None,
+        dt_s: float | None = None,
+        output_dt_s: float | None = None,
+        **kwargs,
+    ):
+        """A spin-up from rest: the study's ``run.spin_up``, each value overridable."""
+        su = dict(self.spec.run.get("spin_up", {}))
+        given = dict(
+            speed_rpm=speed_rpm, ramp_s=ramp_s, t_end_s=t_end_s, dt_s=dt_s, output_dt_s=output_dt_s
+        )
+        su.update({k: v for k, v in given.items() if v is not None})
+        for key in ("speed_rpm", "ramp_s", "t_end_s"):
+            if key not in su:
+                raise ValueError(f"simulate needs {key} (or run.spin_up.{key} in the study)")
+        from ..transient.integrator import simulate
+
+        motion = self.spin_up_motion(su["speed_rpm"], su["ramp_s"])
+        dt = su.get("dt_s", 0.01)
+        out = {"output_dt": su["output_dt_s"]} if "output_dt_s" in su else {}
+        return simulate(self.model, motion, su["t_end_s"], dt, **out, **kwargs)
+
+    # -------------------------------------------------------------- ElastoDyn
+    def elastodyn_modes(self, rpm: float | None = None, samples: int = 101) -> dict:
+        """ElastoDyn's ``BldFl1Sh``, ``BldFl2Sh``, ``BldEdgSh``: ``{name: c_2..c_6}``.
+
+        From the (K, M) modes (no Coriolis, as ElastoDyn's shapes are) at
+        ``rpm`` (default ``modes_rpm``); each mode's out-of-plane (flap) or
+        in-plane (lag) deflection sampled at ``samples`` points and fitted by
+        :func:`flexlink.rotor.elastodyn.fit_mode_shape`.
+        """
+        n = min(self.model.n_dof, 12)
+        modes = self.modes(n=n, coriolis=False, rpm=rpm)
+        labels = list(modes.labels)
+        xi = np.linspace(0.0, 1.0, int(samples))
+        x = xi * self.beam.length
+        out = {}
+        for name, (label, field) in ELASTODYN_MODES.items():
+            if label not in labels:
+                raise ValueError(
+                    f"no {label!r} mode among the {n} lowest ({', '.join(labels)}); "
+                    "ElastoDyn needs flap 1, flap 2 and lag 1"
+                )
+            X = modes.shapes[labels.index(label)]
+            X = np.real(X * np.conj(X[np.argmax(np.abs(X))]))  # a real shape
+            out[name] = fit_mode_shape(xi, self.model.interpolate(X, field, x))
+        return out
+
+    def write_elastodyn(self, path, rpm: float | None = None) -> Path:
+        """Write the ``BldFl1Sh(2)`` … ``BldEdgSh(6)`` lines of an ElastoDyn blade file."""
+        rpm = self.modes_rpm if rpm is None else rpm
+        src = self.spec.source.name if self.spec.source else "study"
+        return write_block(
+            path, self.elastodyn_modes(rpm), header=f"flexlink: {src}, modes at {rpm:g} rpm"
+        )
+
+    # -------------------------------------------------------------- run
+    def run(self, out_dir=None, *, progress: bool | None = None) -> dict:
+        """Do what the study's ``[run]`` says; write its files under ``out_dir`` (default cwd).
+
+        Returns ``{"modes": Modes, "campbell": CampbellDiagram or None,
+        "spin_up": Response or None, "elastodyn": dict or None, "files": [Path, ...]}``.
+        """
+        out_dir = Path.cwd() if out_dir is None else Path(out_dir)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        run = self.spec.run
+        files: list[Path] = []
+        result: dict = {"campbell": None, "spin_up": None, "elastodyn": None}
+        modes = self.modes()
+        result["modes"] = modes
+        if "modes_json" in run:
+            files.append(write_modes_json(out_dir / run["modes_json"], modes, self.modes_rpm))
+        if "campbell" in run or self.rpm.size > 1:
+            cb = run.get("campbell", {})
+            cd = self.campbell()
+            result["campbell"] = cd
+            if "csv" in cb:
+                files.append(cd.to_csv(out_dir / cb["csv"]))
+            if "json" in cb:
+                files.append(cd.to_json(out_dir / cb["json"]))
+            if "plot" in cb:
+                p = out_dir / cb["plot"]
+                cd.plot(p, per_rev=cb.get("per_rev", PER_REV))
+                files.append(p)
+        if "spin_up" in run:
+            resp = self.simulate(progress=progress)
+            result["spin_up"] = resp
+            if "out" in run["spin_up"]:
+                p = out_dir / run["spin_up"]["out"]
+                resp.save(p)
+                files.append(p)
+        if "elastodyn" in run:
+            result["elastodyn"] = self.elastodyn_modes()
+            files.append(self.write_elastodyn(out_dir / run["elastodyn"]))
+        result["files"] = files
+        return result
+
+
+def _drop(table, pitch):
+    return drop_unsupported(table, pitch=pitch)
+
+
+def _rpm(value, where: str = "rpm") -> float:
+    if isinstance(value, bool) or not np.isscalar(value):
+        raise ValueError(f"{where} must be a number (rpm), got {value!r}")
+    x = float(value)
+    if not math.isfinite(x) or x < 0:
+        raise ValueError(f"{where} must be a finite speed >= 0 rpm, got {value!r}")
+    return x
+
+
+def modes_record(modes, rpm: float) -> dict:
+    """A JSON-safe summary of ``modes``."""
+    return {
+        "rpm": rpm,
+        "labels": list(modes.labels),
+        "frequency_hz": modes.frequency_hz.tolist(),
+        "growth": modes.growth.tolist(),
+    }
+
+
+def write_modes_json(path, modes, rpm: float) -> Path:
+    path = Path(path)
+    path.write_text(json.dumps(modes_record(modes, rpm), indent=2) + "\n")
+    return path
+
+
+# ------------------------------------------------------------------ sweeps
+def override(doc: dict, key: str, value) -> dict:
+    """A copy of the TOML document ``doc`` with ``key`` set: a dotted path
+    (``rotor.precone_deg``) or a name found once among the tables (``length_m``)."""
+    doc = copy.deepcopy(doc)
+    if "." in key:
+        parts = key.split(".")
+    else:
+        found = [p for p in _paths(doc) if p[-1] == key]
+        if not found:
+            defaults = {"hub_radius_m": ("rotor",), "precone_deg": ("rotor",),
+                        "pitch_deg": ("rotor",), "n_elements": ("blade",)}  # fmt: skip
+            if key not in defaults:
+                raise ValueError(f"--grid {key}: no key {key!r} in the study")
+            found = [(*defaults[key], key)]
+        if len(found) > 1:
+            raise ValueError(
+                f"--grid {key}: ambiguous, give one of {', '.join('.'.join(p) for p in found)}"
+            )
+        parts = list(found[0])
+    node = doc
+    for p in parts[:-1]:
+        node = node.setdefault(p, {})
+        if not isinstance(node, dict):
+            raise ValueError(f"--grid {key}: {p!r} is not a table")
+    node[parts[-1]] = value
+    return doc
+
+
+def _paths(doc, prefix=()):
+    for k, v in doc.items():
+        if isinstance(v, dict):
+            yield from _paths(v, (*prefix, k))
+        else:
+            yield (*prefix, k)
+
+
+def study_point(doc: dict, source: str, n: int, coriolis: bool, **point) -> dict:
+    """Frequencies (Hz, by label) of the study ``doc`` with ``point`` applied (a sweep point).
+
+    ``speed_rpm`` sets the speed; any other name is a study key (:func:`override`).
+    Module level, so that process pools can pickle it.
+    """
+    point = dict(point)
+    rpm = point.pop("speed_rpm", None)
+    for key, value in point.items():
+        doc = override(doc, key, value)
+    spec = study_from_dict(doc, source=source)
+    study = Study(spec)
+    m = study.modes(n=n, coriolis=coriolis, rpm=rpm)
+    return {f"{label} (Hz)": float(f) for label, f in zip(m.labels, m.frequency_hz, strict=True)}
