@@ -124,14 +124,14 @@ def _unknown(table, allowed: set, where: str) -> None:
         if key in allowed:
             continue
         path = f"{where}.{key}" if where else key
-        close = difflib.get_close_matches(key, sorted(allowed), n=1, cutoff=0.5)
-        stem = key.split("_")[0]
-        same = [a for a in sorted(allowed) if a.split("_")[0] == stem and a != stem]
-        if same and not close:
+        base = key.rsplit("_", 1)[0]
+        same = [a for a in sorted(allowed) if "_" in a and a.rsplit("_", 1)[0] == base]
+        if "_" in key and same:
             raise ValueError(
                 f"{path}: the unit in the key is not understood; this quantity is given as "
                 f"{' or '.join(map(repr, same))}"
             )
+        close = difflib.get_close_matches(key, sorted(allowed), n=1, cutoff=0.5)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
         raise ValueError(f"unknown key {path!r}{hint}; allowed: {', '.join(sorted(allowed))}")
 
@@ -167,7 +167,7 @@ def _increasing(x: np.ndarray, where: str) -> None:
         k = int(bad[0]) + 1
         raise ValueError(
             f"{where} must be strictly increasing (sorted, no duplicates): "
-            f"{where}[{k}] = {x[k]!r} follows {where}[{k - 1}] = {x[k - 1]!r}"
+            f"{where}[{k}] = {float(x[k])!r} follows {where}[{k - 1}] = {float(x[k - 1])!r}"
         )
 
 
