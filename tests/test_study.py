@@ -99,7 +99,10 @@ def write_deck(folder, *, rpm=20.0, radius=8.5, hub=0.5, precone=2.5, tip=2.0, t
 
 def write_twin_toml(folder, *, rpm=20.0, length=8.0, hub=0.5, precone=2.5, tip=2.0):
     cols = list(zip(*ROWS, strict=True))
-    fmt = lambda v: "[" + ", ".join(repr(float(x) * length if False else float(x)) for x in v) + "]"  # noqa: E731
+
+    def fmt(values):
+        return "[" + ", ".join(repr(float(x)) for x in values) + "]"
+
     path = folder / "blade.toml"
     path.write_text(
         textwrap.dedent(f"""\
@@ -310,7 +313,8 @@ speeds_rpm = { start = 0, stop = 40, count = 5 }
         ("{ start = 0, stop = 40, count = 5 }", "[0, -5]", r"run\.speeds_rpm\[1\] must be >= 0"),
         ("[30.0, 24.0, 15.0, 8.0]", "[30.0, 24.0, 15.0]",
          r"mass_kg_per_m must have 4 entries"),
-        ("n_elements = 8", "n_elements = 8\ntheory = 'timoshenko'", r"needs blade\.stations\.GA_flap_N"),
+        ("n_elements = 8", "n_elements = 8\ntheory = 'timoshenko'",
+         r"needs blade\.stations\.GA_flap_N"),
         ("length_m = 8.0", "length_m = 8.0 x", r"not valid TOML: .*line 2, column"),
     ],
 )  # fmt: skip

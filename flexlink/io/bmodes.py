@@ -19,7 +19,7 @@ about −x (pyBModes' sign flip for wind-turbine blades): offsets along y and
 the twist are negated. Where BModes' physics is incomplete flexlink keeps the
 physical model: the tip mass pulls centrifugally, and the tip mass centre sits
 at ``(cm_axial, −cm_loc, 0)`` from the tip (BModes reads ``cm_loc`` into the
-wrong variable). ``docs/theory.md`` §10 lists the differences.
+wrong variable). ``docs/theory.md`` §13b lists the differences.
 """
 
 from __future__ import annotations
