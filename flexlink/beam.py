@@ -198,7 +198,12 @@ class Section:
         )
 
 
-_PROPERTY_NAMES = ("EA", "EI_y", "EI_z", "rhoA", "rhoI_y", "rhoI_z", "GA_y", "GA_z", "E")
+_PROPERTY_NAMES = (
+    "EA", "EI_y", "EI_z", "rhoA", "rhoI_y", "rhoI_z", "GA_y", "GA_z", "E", "GJ", "rhoJ",
+)  # fmt: skip
+#: Blade-section columns that may take any sign (docs/theory.md §5.1): the twist of
+#: the principal axes (rad) and the offsets of the mass, shear and tension centres (m).
+_SIGNED_NAMES = ("twist", "cm_y", "cm_z", "sc_y", "sc_z", "tc_y", "tc_z")
 
 
 @dataclass(frozen=True)
@@ -222,6 +227,18 @@ class SpanProperties:
         Effective shear stiffnesses ``µGA``, N; required for Timoshenko.
     E : array or None
         Young's modulus for stress recovery, Pa; optional.
+    GJ, rhoJ : array or None
+        St. Venant torsional stiffness (N·m²) and polar mass moment of inertia per
+        length about the mass centre (kg·m); both or neither. With them the model
+        has a torsion field ``phi`` (docs/theory.md §5.1).
+    twist : array or None
+        Structural twist, rad: the angle, right-handed about ``x``, from ``b``'s
+        ``(y, z)`` to the section's principal axes. ``EI_y``, ``EI_z``, ``rhoI_y``,
+        ``rhoI_z``, ``GA_y``, ``GA_z`` are principal values about (along) those axes,
+        so at zero twist they are about ``b``'s ``y`` and ``z``.
+    cm_y, cm_z, sc_y, sc_z, tc_y, tc_z : array or None
+        Offsets in ``b``'s ``y`` and ``z`` of the mass centre, the shear centre and
+        the tension centre from the reference (elastic) axis, m. ``None`` is zero.
     """
 
     station: np.ndarray
@@ -234,6 +251,15 @@ class SpanProperties:
     GA_y: np.ndarray | None = None
     GA_z: np.ndarray | None = None
     E: np.ndarray | None = None
+    GJ: np.ndarray | None = None
+    rhoJ: np.ndarray | None = None
+    twist: np.ndarray | None = None
+    cm_y: np.ndarray | None = None
+    cm_z: np.ndarray | None = None
+    sc_y: np.ndarray | None = None
+    sc_z: np.ndarray | None = None
+    tc_y: np.ndarray | None = None
+    tc_z: np.ndarray | None = None
     _tail_mass: np.ndarray = field(init=False, repr=False, compare=False)
     _tail_moment: np.ndarray = field(init=False, repr=False, compare=False)
 
@@ -265,6 +291,22 @@ class SpanProperties:
             )
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
+        for name in _SIGNED_NAMES:
+            value = getattr(self, name)
+            if value is None:
+                continue
+            arr = _checks.array1d(name, value, size=x.size)
+            if not np.any(arr):
+                arr = None  # an all-zero column is no column: the plain model
+            else:
+                arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
+        if (self.GJ is None) != (self.rhoJ is None):
+            raise ValueError(
+                "torsion needs both GJ (torsional stiffness, N·m²) and rhoJ (polar mass "
+                "moment of inertia per length, kg·m); got only "
+                + ("GJ" if self.rhoJ is None else "rhoJ")
+            )
         # Tail integrals at the stations, exact for piecewise-linear rhoA:
         # n1(x_k) = int_{x_k}^L rhoA, n2(x_k) = int_{x_k}^L rhoA eta (Simpson is exact there).
         f0, f1 = self.rhoA[:-1], self.rhoA[1:]
@@ -280,11 +322,74 @@ class SpanProperties:
         return float(self.station[-1])
 
     def at(self, name: str, x) -> np.ndarray:
-        """Property ``name`` linearly interpolated at positions ``x`` (any shape), SI units."""
+        """Property ``name`` linearly interpolated at positions ``x`` (any shape), SI units.
+
+        A blade-section column (:data:`_SIGNED_NAMES`) that is not given is zero.
+        """
         values = getattr(self, name)
         if values is None:
+            if name in _SIGNED_NAMES:
+                return np.zeros(np.shape(x))
             raise ValueError(f"property {name!r} is not given in this table")
         return np.interp(x, self.station, values)
+
+    @property
+    def has_torsion(self) -> bool:
+        """Whether the table gives torsion properties (``GJ``, ``rhoJ``): a ``phi`` field."""
+        return self.GJ is not None
+
+    @property
+    def in_plane(self) -> bool:
+        """Whether the sections are symmetric about ``b``'s x–y plane.
+
+        No twist away from 0 and ±90° (``sin 2β = 0`` to 1e-12, the tensors then have
+        no y–z products) and no ``z`` offsets: only then do ``(s, v, θ_v)`` stay
+        decoupled from the other fields under a motion in that plane.
+        """
+        twisted = self.twist is not None and np.any(np.abs(np.sin(2.0 * self.twist)) > 1e-12)
+        offsets = any(getattr(self, n) is not None for n in ("cm_z", "sc_z", "tc_z"))
+        return not (twisted or offsets)
+
+    def tensor(self, name: str, x) -> np.ndarray:
+        """A principal pair turned by the twist into ``b``'s ``(y, z)``, shape ``x.shape + (2, 2)``.
+
+        ``name`` is ``"EI"``, ``"rhoI"`` or ``"GA"``: ``R(β) diag(p_y, p_z) R(β)ᵀ`` with
+        ``R(β) = [[cos β, −sin β], [sin β, cos β]]`` and ``p_y, p_z`` the table's
+        ``name_y``, ``name_z`` (principal values). Exact ``diag(p_y, p_z)`` at zero twist,
+        and ``cos``/``sin`` below 1e-15 are taken as zero so that ±90° swaps exactly.
+        """
+        x = np.asarray(x, dtype=float)
+        a, b = self.at(f"{name}_y", x), self.at(f"{name}_z", x)
+        out = np.zeros(x.shape + (2, 2))
+        if self.twist is None:
+            out[..., 0, 0], out[..., 1, 1] = a, b
+            return out
+        beta = self.at("twist", x)
+        c, s = np.cos(beta), np.sin(beta)
+        c = np.where(np.abs(c) < 1e-15, 0.0, c)
+        s = np.where(np.abs(s) < 1e-15, 0.0, s)
+        out[..., 0, 0] = a * c * c + b * s * s
+        out[..., 1, 1] = a * s * s + b * c * c
+        out[..., 0, 1] = out[..., 1, 0] = (a - b) * c * s
+        return out
+
+    def tail_integral(self, x, f) -> np.ndarray:
+        """``∫ₓᴸ f(η) dη`` at positions ``x`` for ``f`` a callable of positions.
+
+        Simpson's rule on each station interval (and on the part of the interval
+        that holds ``x``): exact for ``f`` cubic between stations, e.g. the product
+        of two table columns (``ρA · cm_y``).
+        """
+        x = np.asarray(x, dtype=float)
+        xs = self.station
+
+        def simpson(a, b):
+            return (b - a) / 6.0 * (f(a) + 4.0 * f(0.5 * (a + b)) + f(b))
+
+        seg = simpson(xs[:-1], xs[1:])
+        tail = np.append(np.cumsum(seg[::-1])[::-1], 0.0)
+        k = np.clip(np.searchsorted(xs, x, side="right") - 1, 0, xs.size - 2)
+        return simpson(x, xs[k + 1]) + tail[k + 1]
 
     def tail_integrals(self, x) -> tuple[np.ndarray, np.ndarray]:
         """Return ``(∫ₓᴸ ρA dη, ∫ₓᴸ ρA η dη)`` at positions ``x`` (exact, piecewise linear).
@@ -478,11 +583,22 @@ class Beam:
                 "theory='timoshenko' needs shear stiffnesses GA_y and GA_z: give "
                 "Material.G (or nu) for Beam.uniform, or GA_y/GA_z in the table"
             )
+        if not THEORIES[theory] and (properties.sc_y is not None or properties.sc_z is not None):
+            raise ValueError(
+                "shear-centre offsets sc_y/sc_z need theory='timoshenko': an Euler–Bernoulli "
+                "section has no shear strain for them to act on (give the table about the "
+                "shear centre, i.e. the other offsets measured from it)"
+            )
 
     @property
     def tip_mass(self) -> float:
         """Mass of the tip body, kg (0 without one); kept for compatibility."""
         return 0.0 if self.tip_body is None else self.tip_body.mass
+
+    @property
+    def has_torsion(self) -> bool:
+        """Whether the beam has a torsion field ``phi`` (its table gives ``GJ``, ``rhoJ``)."""
+        return self.properties.has_torsion
 
     @property
     def length(self) -> float:
@@ -510,6 +626,7 @@ class Beam:
         theory: str = "euler-bernoulli",
         tip_mass: float = 0.0,
         tip_body: TipBody | None = None,
+        torsion: bool = False,
     ) -> Beam:
         """A prismatic beam of one material.
 
@@ -526,6 +643,9 @@ class Beam:
             Point mass at the tip, kg (>= 0): ``TipBody(tip_mass)``.
         tip_body : TipBody, optional
             A rigid body fixed to the tip section (instead of ``tip_mass``).
+        torsion : bool
+            Add the torsion field ``phi``: ``GJ = G·J`` from ``Material.G`` and
+            ``Section.J``, ``rhoJ = ρ(I_y + I_z)`` (both must be given).
         """
         length = _checks.positive("length", length)
         if not isinstance(material, Material):
@@ -534,6 +654,14 @@ class Beam:
             raise ValueError(f"section must be a flexlink.Section, got {section!r}")
         E, rho, G = material.E, material.rho, material.G
         shear = None if G is None else section.shear_factor * G * section.A
+        torsion_columns = {}
+        if _checks.flag("torsion", torsion):
+            if G is None or section.J is None:
+                raise ValueError(
+                    "torsion=True needs Material.G (or nu) and Section.J (the St. Venant "
+                    f"torsion constant); got G={G!r}, J={section.J!r}"
+                )
+            torsion_columns = {"GJ": G * section.J, "rhoJ": rho * (section.Iy + section.Iz)}
         props = SpanProperties(
             station=[0.0, length],
             EA=E * section.A,
@@ -545,6 +673,7 @@ class Beam:
             GA_y=shear,
             GA_z=shear,
             E=E,
+            **torsion_columns,
         )
         return cls(
             props,
@@ -560,14 +689,26 @@ class Beam:
         station,
         *,
         EA,
-        EI_y,
-        EI_z,
+        EI_y=None,
+        EI_z=None,
         rhoA,
         rhoI_y=None,
         rhoI_z=None,
         GA_y=None,
         GA_z=None,
         E=None,
+        GJ=None,
+        rhoJ=None,
+        twist=None,
+        twist_deg=None,
+        EI_flap=None,
+        EI_edge=None,
+        cm_y=None,
+        cm_z=None,
+        sc_y=None,
+        sc_z=None,
+        tc_y=None,
+        tc_z=None,
         n_elements: int = 20,
         nodes=None,
         theory: str = "euler-bernoulli",
@@ -582,13 +723,28 @@ class Beam:
             Stations, m, strictly increasing from 0 to the length.
         EA, EI_y, EI_z, rhoA : array or float
             Properties at the stations (a scalar means constant), SI units.
+            ``EI_y`` (resists ``w``, flap) and ``EI_z`` (resists ``v``, edge/lag) are
+            about the section's principal axes, which the twist turns away from
+            ``b``'s ``y`` and ``z``.
+        EI_flap, EI_edge : array or float, optional
+            Other names of ``EI_y`` and ``EI_z`` (give one of each pair).
         rhoI_y, rhoI_z : array or float, optional
-            Rotary inertias per length, kg·m. Default ``rhoA·EI/EA`` (a
-            homogeneous section).
+            Rotary inertias per length about the principal axes through the mass
+            centre, kg·m. Default ``rhoA·EI/EA`` (a homogeneous section).
         GA_y, GA_z : array or float, optional
-            Shear stiffnesses ``µGA``, N (required for Timoshenko).
+            Shear stiffnesses ``µGA`` along the principal axes, N (required for Timoshenko).
         E : array or float, optional
             Young's modulus for stress recovery, Pa.
+        GJ, rhoJ : array or float, optional
+            Torsional stiffness, N·m², and polar mass moment of inertia per length
+            about the mass centre, kg·m. With ``GJ`` the beam has a torsion field
+            ``phi``; ``rhoJ`` defaults to ``rhoI_y + rhoI_z``.
+        twist, twist_deg : array or float, optional
+            Structural twist of the principal axes about ``x``, rad or degrees (one of
+            the two); a constant is a pitch of the whole blade.
+        cm_y, cm_z, sc_y, sc_z, tc_y, tc_z : array or float, optional
+            Offsets of the mass centre, the shear centre (Timoshenko only) and the
+            tension centre from the reference axis, along ``b``'s ``y`` and ``z``, m.
         n_elements : int
             Number of equal elements, unless ``nodes`` is given.
         nodes : array, optional
@@ -605,6 +761,21 @@ class Beam:
         def col(name, value):
             return None if value is None else _checks.array1d(name, value, size=n)
 
+        def either(name, value, alias, other):
+            if (value is None) == (other is None):
+                raise ValueError(
+                    f"give exactly one of {name}= and {alias}= (the same column), got "
+                    + ("neither" if value is None else "both")
+                )
+            return value if other is None else other
+
+        EI_y = either("EI_y", EI_y, "EI_flap", EI_flap)
+        EI_z = either("EI_z", EI_z, "EI_edge", EI_edge)
+        if twist is not None and twist_deg is not None:
+            raise ValueError("give twist= (rad) or twist_deg= (degrees), not both")
+        if twist_deg is not None:
+            twist = np.radians(col("twist_deg", twist_deg))
+
         EA_, EI_y_, EI_z_, rhoA_ = (
             col("EA", EA),
             col("EI_y", EI_y),
@@ -615,6 +786,9 @@ class Beam:
             rhoI_y = rhoA_ * EI_y_ / EA_
         if rhoI_z is None:
             rhoI_z = rhoA_ * EI_z_ / EA_
+        rhoJ_ = rhoJ
+        if rhoJ is None and GJ is not None:
+            rhoJ_ = col("rhoI_y", rhoI_y) + col("rhoI_z", rhoI_z)
         props = SpanProperties(
             station=x,
             EA=EA_,
@@ -626,6 +800,15 @@ class Beam:
             GA_y=col("GA_y", GA_y),
             GA_z=col("GA_z", GA_z),
             E=col("E", E),
+            GJ=col("GJ", GJ),
+            rhoJ=col("rhoJ", rhoJ_),
+            twist=col("twist", twist),
+            **{
+                k: col(k, v)
+                for k, v in dict(
+                    cm_y=cm_y, cm_z=cm_z, sc_y=sc_y, sc_z=sc_z, tc_y=tc_y, tc_z=tc_z
+                ).items()
+            },
         )
         return cls(
             props,

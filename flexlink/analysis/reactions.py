@@ -34,8 +34,8 @@ class Wrench:
     force : ndarray, shape (3,) or (m, 3)
         N.
     moment : ndarray, shape (3,) or (m, 3)
-        N·m, about O. Its x component (torsion) is zero: the model has no
-        torsion DOF.
+        N·m, about O. Its x component (torsion) is zero unless the model has a
+        torsion field ``phi``.
     """
 
     force: np.ndarray
@@ -99,9 +99,9 @@ def root_wrench(
     rigid-motion loads (weight and the inertia of the rigid motion of the
     beam and its tip body), so that a very stiff beam gives the rigid-body
     wrench of a slender rod (and of the body). The rigid motion's share of the sections'
-    rotary inertia ``ρI`` is not in the model's loads (they carry ``ρA``
-    only) and so not in the wrench; the moment about x is zero (no torsion
-    DOF).
+    rotary inertia ``ρI`` in bending is not in the model's loads (they carry
+    ``ρA`` and, with a torsion field, the ``φ`` row's ``ρJ``) and so not in the
+    wrench; the moment about x is zero without a torsion field.
 
     Parameters
     ----------
@@ -179,10 +179,14 @@ def root_wrench(
     )  # generalised force of the support on the beam
     if a or b:
         R = R + v1 @ (a * blocks[0] + b * blocks[1]).T
-    s, v, rot_v, w, rot_w = (model.dofs.local(name) for name in model.dofs.names)
+    dofs = model.dofs
+    s, v, w = (dofs.local(name) for name in ("s", "v", "w"))
+    rot_v, rot_w = (dofs.local(dofs.plane_fields(plane)[1]) for plane in "vw")
     force = -R[:, [s, v, w]]
-    # θ_v (ψ_v) is a rotation about z; θ_w (ψ_w) = w' is minus a rotation about y.
-    moment = np.column_stack([np.zeros(m), R[:, rot_w], -R[:, rot_v]])
+    # θ_v (ψ_v) is a rotation about z; θ_w (ψ_w) = w' is minus a rotation about y;
+    # the twist φ is a rotation about x (no torsion field: no x moment).
+    twist = -R[:, dofs.local("phi")] if dofs.has("phi") else np.zeros(m)
+    moment = np.column_stack([twist, R[:, rot_w], -R[:, rot_v]])
     if single:
         force, moment = force[0], moment[0]
     return Wrench(force=force, moment=moment)

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..beam import Beam
-from .elements import Shapes, theory_from_name
+from .elements import Shapes, theory_of
 
 #: Gauss–Legendre points per element; 5 points integrate degree 9 exactly,
 #: above the degree 7 of the highest integrand (cubic n₂ times two slopes of
@@ -69,12 +69,24 @@ def shear_parameters(beam: Beam) -> tuple[np.ndarray, np.ndarray]:
     any variation of the properties within it.
     """
     h = np.diff(beam.nodes)
-    if not theory_from_name(beam.theory).needs_shear:
+    if not theory_of(beam).needs_shear:
         return np.zeros_like(h), np.zeros_like(h)
     p = beam.properties
     mid = 0.5 * (beam.nodes[:-1] + beam.nodes[1:])
-    phi_v = 12.0 * p.at("EI_z", mid) / (p.at("GA_y", mid) * h**2)
-    phi_w = 12.0 * p.at("EI_y", mid) / (p.at("GA_z", mid) * h**2)
+    if p.twist is None:
+        EI_z, EI_y, GA_y, GA_z = (p.at(n, mid) for n in ("EI_z", "EI_y", "GA_y", "GA_z"))
+    else:  # the b-axis (diagonal) values of the twisted tensors
+        D, S = p.tensor("EI", mid), p.tensor("GA", mid)
+        EI_y, EI_z, GA_y, GA_z = D[:, 0, 0], D[:, 1, 1], S[:, 0, 0], S[:, 1, 1]
+    if p.sc_y is not None or p.sc_z is not None:
+        # A shear centre off the reference axis adds the twist's share to the
+        # reference line's shear flexibility (GJ φ' = e_z V_v − e_y V_w, §5.1):
+        # 1/GA_eff = 1/GA + e²/GJ keeps the element exact for a uniform static beam.
+        GJ = p.at("GJ", mid)
+        GA_y = 1.0 / (1.0 / GA_y + p.at("sc_z", mid) ** 2 / GJ)
+        GA_z = 1.0 / (1.0 / GA_z + p.at("sc_y", mid) ** 2 / GJ)
+    phi_v = 12.0 * EI_z / (GA_y * h**2)
+    phi_w = 12.0 * EI_y / (GA_z * h**2)
     return phi_v, phi_w
 
 
@@ -83,7 +95,7 @@ def element_shapes(beam: Beam, xi) -> Shapes:
     h = np.diff(beam.nodes)[:, None]
     phi_v, phi_w = shear_parameters(beam)
     xi = np.atleast_1d(np.asarray(xi, dtype=float))[None, :]
-    return theory_from_name(beam.theory).shapes(xi, h, phi_v[:, None], phi_w[:, None])
+    return theory_of(beam).shapes(xi, h, phi_v[:, None], phi_w[:, None])
 
 
 def quadrature(beam: Beam) -> tuple[np.ndarray, np.ndarray, Shapes]:
@@ -110,6 +122,16 @@ def integrate(beam: Beam) -> ElementMatrices:
 
     rhoA = p.at("rhoA", x)
     N = {"s": sh.s, "v": sh.v, "w": sh.w}
+    # The section's rotation operator θ = (φ, −ψ_w, ψ_v) (slopes for Euler–Bernoulli).
+    rot_v = sh.dv if sh.rot_v is None else sh.rot_v
+    rot_w = sh.dw if sh.rot_w is None else sh.rot_w
+    phi = np.zeros_like(sh.s) if sh.phi is None else sh.phi
+    R = np.stack([phi, -rot_w, rot_v], axis=-2)  # (n_el, n_q, 3, e)
+    cm = p.cm_y is not None or p.cm_z is not None
+    if cm:  # translations of the mass centre: N_c = N − [e×] θ (docs/theory.md §5.1)
+        e = np.stack([np.zeros_like(x), p.at("cm_y", x), p.at("cm_z", x)], axis=-1)
+        Nc = np.stack([sh.s, sh.v, sh.w], axis=-2) - _skew_field(e) @ R
+        N = dict(zip(FIELDS, np.moveaxis(Nc, -2, 0), strict=True))
     P = {}
     for i, a in enumerate(FIELDS):
         for b in FIELDS[i:]:
@@ -117,15 +139,53 @@ def integrate(beam: Beam) -> ElementMatrices:
             if a != b:
                 P[b, a] = P[a, b].transpose(0, 2, 1)
 
-    K_e = (
-        mat(p.at("EA", x), sh.ds)
-        + mat(p.at("EI_z", x), sh.curv_v)
-        + mat(p.at("EI_y", x), sh.curv_w)
-    )
+    # axial strain at the tension centre, ε = s' − t_y κ_v − t_z κ_w
+    ds = sh.ds
+    if p.tc_y is not None:
+        ds = ds - p.at("tc_y", x)[..., None] * sh.curv_v
+    if p.tc_z is not None:
+        ds = ds - p.at("tc_z", x)[..., None] * sh.curv_w
+    if p.twist is None:
+        K_e = (
+            mat(p.at("EA", x), ds)
+            + mat(p.at("EI_z", x), sh.curv_v)
+            + mat(p.at("EI_y", x), sh.curv_w)
+        )
+    else:  # κᵀ D κ with κ_b = (−κ_w, κ_v), D = R(β) diag(EI_y, EI_z) R(β)ᵀ
+        D = p.tensor("EI", x)
+        K_e = (
+            mat(p.at("EA", x), ds)
+            + mat(D[..., 1, 1], sh.curv_v)
+            + mat(D[..., 0, 0], sh.curv_w)
+            - _pair(mat, D[..., 0, 1], sh.curv_v, sh.curv_w)
+        )
     M_rot = np.zeros_like(K_e)
     if sh.shear_v is not None:
-        K_e += mat(p.at("GA_y", x), sh.shear_v) + mat(p.at("GA_z", x), sh.shear_w)
-        M_rot += mat(p.at("rhoI_z", x), sh.rot_v) + mat(p.at("rhoI_y", x), sh.rot_w)
+        g_v, g_w = sh.shear_v, sh.shear_w  # shear strains at the shear centre
+        if p.sc_z is not None:
+            g_v = g_v - p.at("sc_z", x)[..., None] * sh.dphi
+        if p.sc_y is not None:
+            g_w = g_w + p.at("sc_y", x)[..., None] * sh.dphi
+        if p.twist is None:
+            K_e += mat(p.at("GA_y", x), g_v) + mat(p.at("GA_z", x), g_w)
+            M_rot += mat(p.at("rhoI_z", x), sh.rot_v) + mat(p.at("rhoI_y", x), sh.rot_w)
+        else:
+            S, J2 = p.tensor("GA", x), p.tensor("rhoI", x)
+            K_e += (
+                mat(S[..., 0, 0], g_v) + mat(S[..., 1, 1], g_w) + _pair(mat, S[..., 0, 1], g_v, g_w)
+            )
+            M_rot += (
+                mat(J2[..., 1, 1], sh.rot_v)
+                + mat(J2[..., 0, 0], sh.rot_w)
+                - _pair(mat, J2[..., 0, 1], sh.rot_v, sh.rot_w)
+            )
+    section = {}  # the section's own terms by component name (docs/theory.md §5.1)
+    if sh.phi is not None:
+        K_e += mat(p.at("GJ", x), sh.dphi)
+        M_rot += mat(p.at("rhoJ", x), sh.phi)
+        _add(section, _torsion_terms(p, x, mat, vec, sh.phi))
+    if cm:
+        _add(section, _offset_terms(p, x, W, rhoA, e, Nc, R, mat, sh))
 
     tail_mass, tail_moment = p.tail_integrals(x)
     body = beam.tip_body
@@ -160,10 +220,132 @@ def integrate(beam: Beam) -> ElementMatrices:
             else:  # a multiple of the unit-tension geometric stiffness of the span
                 full = block * unit_tension
             extra[name] = extra[name] + full if name in extra else full
+    _add(extra, section)
 
     return ElementMatrices(
         P=P, M_rot=M_rot, K_e=K_e, K_N1=K_N1, K_N2=K_N2, f0=f0, f1=f1, body=extra
     )
+
+
+def _add(into: dict, terms: dict) -> None:
+    for name, a in terms.items():
+        into[name] = into[name] + a if name in into else a
+
+
+def _pair(mat, coef, a, b):
+    """``∫ coef (a bᵀ + b aᵀ)``: the cross terms of a symmetric 2×2 tensor."""
+    ab = mat(coef, a, b)
+    return ab + ab.transpose(0, 2, 1)
+
+
+def _skew_field(a: np.ndarray) -> np.ndarray:
+    """``[a×]`` for every vector of ``a`` (shape ``(..., 3)``): shape ``(..., 3, 3)``."""
+    out = np.zeros(a.shape + (3,))
+    out[..., 0, 1], out[..., 0, 2] = -a[..., 2], a[..., 1]
+    out[..., 1, 0], out[..., 1, 2] = a[..., 2], -a[..., 0]
+    out[..., 2, 0], out[..., 2, 1] = -a[..., 1], a[..., 0]
+    return out
+
+
+def _section_inertia(p, x) -> np.ndarray:
+    """The section's inertia tensor per length about its mass centre, ``(..., 3, 3)`` in ``b``.
+
+    ``J_xx = ρJ`` and the twisted ``(y, z)`` block of ``ρI_y``, ``ρI_z``; ``x`` is
+    a principal axis of every section (``J_xy = J_xz = 0``).
+    """
+    J = np.zeros(np.shape(x) + (3, 3))
+    J[..., 0, 0] = p.at("rhoJ", x)
+    J[..., 1:, 1:] = p.tensor("rhoI", x)
+    return J
+
+
+def _torsion_terms(p, x, mat, vec, phi) -> dict:
+    """The rotating-frame terms of the section's rotary inertia on the twist ``φ``.
+
+    The tip body's formulas (:func:`tip_body_terms`) with the section's inertia
+    ``J`` per length and the rotation ``θ = φ x̂`` (bending slopes neglected):
+    ``Q_ij += ∫ (…)₀₀ φφᵀ`` from ``[ω×]J[ω×] − sym([ω×][(Jω)×])``, which is
+    ``(J_yy − J_zz)(ω_y² − ω_z²) + 4 J_yz ω_yω_z``, and ``fb_k += −∫ μ_kx φ`` with
+    ``μ = Jα + ω × Jω``, i.e. ``−J_xx α_x − (J_zz − J_yy) ω_yω_z − J_yz(ω_y² − ω_z²)``.
+    ``Jg`` and ``Ja`` have no ``φφ`` entry (skew, and ``J_xy = J_xz = 0``).
+    """
+    J = _section_inertia(p, x)
+    E = np.eye(3)
+    S = [_skew(v) for v in E]
+    SJ = [_skew_field(J @ v) for v in E]
+
+    def centrifugal(i, j):
+        return (S[i] @ J @ S[j] - S[i] @ SJ[j])[..., 0, 0]
+
+    out = {}
+    for name, coef in zip(
+        ("Q_xx", "Q_yy", "Q_zz", "Q_xy", "Q_xz", "Q_yz"), _quadratic(centrifugal), strict=True
+    ):
+        if np.any(coef):
+            out[name] = mat(coef, phi)
+    moment = dict(zip(_ALPHA, ((J @ v)[..., 0] for v in E), strict=True))
+    moment.update(
+        zip(_OMEGA2, _quadratic(lambda i, j: np.cross(E[i], J @ E[j])[..., 0]), strict=True)
+    )
+    for k, mu in moment.items():
+        if np.any(mu):
+            out[f"fb_{k}"] = vec(-mu, phi)
+    return out
+
+
+def _offset_terms(p, x, W, rhoA, e, Nc, R, mat, sh) -> dict:
+    """The mass offset's terms beyond ``P_ij``, ``f⁰``, ``f¹`` on ``N_c``.
+
+    The tip body's (:func:`tip_body_terms`) per length, with mass ``ρA``, offset
+    ``e`` and the section's rotation ``θ = R q``: the load ``−ρA N_cᵀ a'_k`` of the
+    offset's rigid acceleration ``a' = α × e + ω × (ω × e)`` (``fb_k``); the
+    pendulum stiffness ``ρA Rᵀ(sym(a_k eᵀ) − (a_k·e) I)R`` of the second-order
+    position ``½θ × (θ × e)`` under the point's rigid acceleration ``a_k``
+    (``R₀ = x x̂ + e``), and the axial pull of ``a'_x`` on the slopes inboard,
+    ``−∫ₓᴸ ρA a'_kx`` times ``N_v'N_v'ᵀ + N_w'N_w'ᵀ`` (both ``Kb_k``).
+    """
+    E = np.eye(3)
+    R0 = e.copy()
+    R0[..., 0] += x
+    lever = dict(zip(_ALPHA, (np.cross(v, e) for v in E), strict=True))
+    lever.update(
+        zip(_OMEGA2, _quadratic(lambda i, j: np.cross(E[i], np.cross(E[j], e))), strict=True)
+    )
+    accel = dict(zip(_ALPHA, (np.cross(v, R0) for v in E), strict=True))
+    accel.update(
+        zip(_OMEGA2, _quadratic(lambda i, j: np.cross(E[i], np.cross(E[j], R0))), strict=True)
+    )
+    accel.update(zip(("A_x", "A_y", "A_z"), (np.broadcast_to(v, e.shape) for v in E), strict=True))
+    out = {}
+    for k, a in lever.items():
+        if np.any(a):
+            out[f"fb_{k}"] = np.einsum("eq,eqai,eqa->ei", -W * rhoA, Nc, a)
+    # tail integrals of ρA e_y, ρA e_z, for the inboard pull of a'_x (linear in e)
+    tails = [
+        p.tail_integral(x, lambda t, c=c: p.at("rhoA", t) * p.at(c, t)) for c in ("cm_y", "cm_z")
+    ]
+    for k, a in accel.items():
+        B = 0.5 * (a[..., :, None] * e[..., None, :] + e[..., :, None] * a[..., None, :])
+        B = B - np.einsum("...a,...a->...", a, e)[..., None, None] * E
+        block = np.einsum("eq,eqai,eqab,eqbj->eij", W * rhoA, R, B, R, optimize=True)
+        if k in lever:
+            unit = {"y": E[1], "z": E[2]}
+            coef = [_lever_x(k, unit[c]) for c in "yz"]
+            tension = -(coef[0] * tails[0] + coef[1] * tails[1])
+            if np.any(tension):
+                block = block + mat(tension, sh.dv) + mat(tension, sh.dw)
+        if np.any(block):
+            out[f"Kb_{k}"] = block
+    return out
+
+
+def _lever_x(k: str, c: np.ndarray) -> float:
+    """The x component of the coefficient of motion scalar ``k`` in ``α × c + ω × (ω × c)``."""
+    E = np.eye(3)
+    if k in _ALPHA:
+        return float(np.cross(E[_ALPHA.index(k)], c)[0])
+    values = _quadratic(lambda i, j: np.cross(E[i], np.cross(E[j], c)))
+    return float(values[_OMEGA2.index(k)][0])
 
 
 def _skew(a) -> np.ndarray:
@@ -175,18 +357,16 @@ def tip_operators(beam: Beam) -> tuple[np.ndarray, np.ndarray]:
     """``(N_tip, R_tip)``, each ``(3, e)`` on the last element's DOFs.
 
     ``N_tip q = (s, v, w)(L)``, the tip translation, and ``R_tip q = θ_tip``,
-    the tip section's small rotation in ``b``: ``(0, −θ_w, θ_v)`` (Euler–
-    Bernoulli) or ``(0, −ψ_w, ψ_v)`` (Timoshenko); no twist (no torsion field).
+    the tip section's small rotation in ``b``: ``(φ, −θ_w, θ_v)`` (Euler–
+    Bernoulli) or ``(φ, −ψ_w, ψ_v)`` (Timoshenko), ``φ = 0`` without a torsion field.
     The theory's shape functions at ``ξ = 1``.
     """
     h = np.diff(beam.nodes)
-    tip = theory_from_name(beam.theory).shapes(
-        1.0, h[-1], *(phi[-1] for phi in shear_parameters(beam))
-    )
+    tip = theory_of(beam).shapes(1.0, h[-1], *(phi[-1] for phi in shear_parameters(beam)))
     rot_v = tip.dv if tip.rot_v is None else tip.rot_v
     rot_w = tip.dw if tip.rot_w is None else tip.rot_w
     Nt = np.stack([tip.s, tip.v, tip.w])
-    Rt = np.stack([np.zeros_like(tip.s), -rot_w, rot_v])
+    Rt = np.stack([np.zeros_like(tip.s) if tip.phi is None else tip.phi, -rot_w, rot_v])
     return Nt, Rt
 
 

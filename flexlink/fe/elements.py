@@ -40,6 +40,7 @@ class Shapes:
     shear_v, shear_w : shear strains ``v' − ψ_v`` (Timoshenko only).
     rot_v, rot_w : section rotations ``ψ_v`` carrying rotary inertia
         (Timoshenko only).
+    phi, dphi : the twist and its x-derivative (linear; only with a torsion field).
     """
 
     s: np.ndarray
@@ -54,6 +55,8 @@ class Shapes:
     shear_w: np.ndarray | None = None
     rot_v: np.ndarray | None = None
     rot_w: np.ndarray | None = None
+    phi: np.ndarray | None = None
+    dphi: np.ndarray | None = None
 
     def field(self, name: str) -> np.ndarray:
         """The interpolation of a DOF field by its name (``"s"``, ``"v"``, ``"theta_v"`` ...)."""
@@ -140,24 +143,40 @@ def _embed(
 
 
 class Theory:
-    """Base class: a beam theory supplies shape functions only."""
+    """Base class: a beam theory supplies shape functions only.
+
+    ``torsion=True`` adds the twist ``phi`` as a sixth nodal field, linear in
+    the element (docs/theory.md §5.1).
+    """
 
     name: str = ""
+    #: The nodal fields without torsion (the class's); an instance with
+    #: ``torsion=True`` has ``"phi"`` appended.
     dof_names: tuple[str, ...] = ()
     needs_shear: bool = False
+
+    def __init__(self, torsion: bool = False) -> None:
+        self.torsion = bool(torsion)
+        self.dof_names = type(self).dof_names + (("phi",) if self.torsion else ())
 
     def shapes(self, xi, h, phi_v, phi_w) -> Shapes:  # pragma: no cover - interface
         """Shape functions at local coordinates ``xi`` of elements ``h`` (broadcast)."""
         raise NotImplementedError
 
+    def _torsion_parts(self, xi, h) -> dict:
+        if not self.torsion:
+            return {}
+        Ns, dNs = self._axial(xi, h)
+        return {"phi": (("phi",), Ns), "dphi": (("phi",), dNs)}
+
     def __repr__(self) -> str:
-        return f"{type(self).__name__}()"
+        return f"{type(self).__name__}({'torsion=True' if self.torsion else ''})"
 
     def __eq__(self, other) -> bool:
-        return type(self) is type(other)
+        return type(self) is type(other) and self.torsion == other.torsion
 
     def __hash__(self) -> int:
-        return hash(type(self))
+        return hash((type(self), self.torsion))
 
     @staticmethod
     def _axial(xi, h):
@@ -193,6 +212,7 @@ class EulerBernoulli(Theory):
                 "w": (pw, N),
                 "dw": (pw, dN),
                 "curv_w": (pw, d2N),
+                **self._torsion_parts(xi, h),
             },
             lead,
         )
@@ -222,12 +242,18 @@ class Timoshenko(Theory):
             parts["curv_" + plane] = (index, dNpsi)
             parts["shear_" + plane] = (index, dN - Npsi)
             parts["rot_" + plane] = (index, Npsi)
+        parts.update(self._torsion_parts(xi, h))
         return Shapes(**_embed(self.dof_names, parts, lead))
 
 
 THEORIES: dict[str, type[Theory]] = {"euler-bernoulli": EulerBernoulli, "timoshenko": Timoshenko}
 
 
-def theory_from_name(name) -> Theory:
+def theory_from_name(name, torsion: bool = False) -> Theory:
     """The theory object for a name (see :func:`flexlink.beam.theory_name`) or a Theory."""
-    return THEORIES[theory_name(name)]()
+    return THEORIES[theory_name(name)](torsion=torsion)
+
+
+def theory_of(beam) -> Theory:
+    """The theory of a :class:`~flexlink.Beam`, with a torsion field if it has one."""
+    return theory_from_name(beam.theory, torsion=beam.has_torsion)

@@ -29,7 +29,7 @@ from ..state import SupportState
 from . import banded as bd
 from .assembly import integrate, quadrature, shear_parameters
 from .dofs import DofMap
-from .elements import theory_from_name
+from .elements import theory_of
 
 #: Motion scalars the tip body's q-indexed components follow (names of :data:`Q_NAMES`).
 _BODY_ALPHA = ("a_x", "a_y", "a_z")
@@ -308,7 +308,7 @@ class BeamModel:
         self.motion_induced_stiffness = _checks.flag(
             "motion_induced_stiffness", motion_induced_stiffness
         )
-        self.theory = theory_from_name(beam.theory)
+        self.theory = theory_of(beam)
         self.dofs = DofMap(self.theory.dof_names, beam.nodes.size)
         self.n_dof = self.dofs.n_free
         self._assembler = bd.Assembler(
@@ -404,6 +404,16 @@ class BeamModel:
         the plane) they decouple exactly from the others, which stay zero from rest.
         """
         return self.dofs.layout(("s",) + self.dofs.plane_fields("v"))
+
+    @property
+    def in_plane_symmetric(self) -> bool:
+        """Whether the in-plane layout decouples for a motion in ``b``'s x–y plane.
+
+        The sections (no twist off 0 or ±90°, no ``z`` offsets: ``SpanProperties.in_plane``)
+        and the tip body (``TipBody.in_plane``) must be symmetric about that plane.
+        """
+        body = self.beam.tip_body
+        return self.beam.properties.in_plane and (body is None or body.in_plane)
 
     def restricted(self, layout) -> tuple[np.ndarray, np.ndarray]:
         """``(components, load_stack)`` on a layout of :attr:`dofs`, re-banded at its width.
@@ -595,7 +605,8 @@ class BeamModel:
             A DOF name (``"s"``, ``"v"``, ``"theta_v"``/``"psi_v"``, ``"w"``, ...),
             or a derivative: ``"ds"`` (axial strain), ``"dv"``, ``"dw"``
             (slopes), ``"curv_v"``, ``"curv_w"`` (curvatures: ``v''`` for EB,
-            ``ψ_v'`` for Timoshenko), ``"shear_v"``, ``"shear_w"``.
+            ``ψ_v'`` for Timoshenko), ``"shear_v"``, ``"shear_w"``; with torsion
+            ``"phi"`` and ``"dphi"`` (the twist rate).
         x : float or array, shape (m,)
             Span positions, m, in [0, L].
 
@@ -624,7 +635,7 @@ class BeamModel:
         except (AttributeError, ValueError):
             raise ValueError(
                 f"name must be a DOF name {self.dofs.names} or one of 'ds', 'dv', "
-                f"'dw', 'curv_v', 'curv_w', 'shear_v', 'shear_w'; got {name!r}"
+                f"'dw', 'curv_v', 'curv_w', 'shear_v', 'shear_w', 'dphi'; got {name!r}"
             ) from None
         de = self.dofs.element_gather(d)[..., k, :]
         out = np.einsum("...mi,mi->...m", de, N)

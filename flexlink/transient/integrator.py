@@ -242,8 +242,7 @@ class Integrator:
         layout = self.model.in_plane_layout()
         planar_damping = not isinstance(damping, ModalDamping) or damping.in_plane()
         vectors = [("initial d0", d0), ("initial v0", v0), ("load", load_vec)]
-        body = self.model.beam.tip_body
-        planar_body = body is None or body.in_plane
+        planar_body = self.model.in_plane_symmetric
         if in_plane is None:
             return bool(
                 mot.in_plane()
@@ -263,8 +262,9 @@ class Integrator:
             if not planar_body:
                 raise ValueError(
                     "in_plane=True needs a tip body symmetric about the b x-y plane "
-                    "(TipBody offset c_z = 0 and inertia J_xz = J_yz = 0): this one couples "
-                    "the in-plane fields to (w, theta_w); leave in_plane=None"
+                    "(TipBody offset c_z = 0 and inertia J_xz = J_yz = 0) and sections "
+                    "without twist or z offsets: this beam couples the in-plane fields to "
+                    "(w, theta_w); leave in_plane=None"
                 )
             if self._load_fn is not None:
                 raise ValueError(
