@@ -117,6 +117,8 @@ def write_twin_toml(folder, *, rpm=20.0, length=8.0, hub=0.5, precone=2.5, tip=2
         EI_flap_Nm2 = {fmt(cols[4])}
         EI_edge_Nm2 = {fmt(cols[5])}
         EA_N = {fmt(cols[7])}
+        GJ_Nm2 = {fmt(cols[6])}
+        rhoJ_kgm = {fmt([a + b for a, b in zip(cols[2], cols[3], strict=True)])}
         rhoI_flap_kgm = [0.0, 0.0, 0.0, 0.0]
         rhoI_edge_kgm = [0.0, 0.0, 0.0, 0.0]
         [blade.tip_body]
@@ -137,7 +139,8 @@ def write_twin_toml(folder, *, rpm=20.0, length=8.0, hub=0.5, precone=2.5, tip=2
 def test_a_bmodes_deck_and_its_toml_twin_give_the_same_model(tmp_path):
     deck = fl.load_study(write_deck(tmp_path), drop_unsupported=True)
     twin = fl.load_study(write_twin_toml(tmp_path))
-    assert deck.dropped == ("GJ", "rhoJ") and twin.dropped == ()
+    # the deck's torsion (tor_stff, flp_iner + edge_iner) is the twin's GJ, rhoJ
+    assert deck.dropped == () and twin.dropped == ()
     a, b = beam_columns(deck.beam), beam_columns(twin.beam)
     assert a.keys() == b.keys()
     for key in a:
@@ -188,18 +191,6 @@ def test_refine_splits_each_element_and_converges(tmp_path):
     f_fine = fine.modes(n=3, coriolis=True).frequency_hz
     f_base = base.modes(n=3, coriolis=True).frequency_hz
     assert np.all(np.abs(f_fine / f_lin - 1) < np.abs(f_base / f_lin - 1))
-
-
-def test_blade_sections_raise_clearly_without_support(tmp_path):
-    if supported_sections():
-        pytest.skip("this flexlink has blade-section support")
-    with pytest.raises(ValueError, match=r"torsion .* needs flexlink's blade-section support"):
-        fl.load_study(write_deck(tmp_path))
-    with pytest.raises(ValueError, match=r"structural twist / torsion"):
-        fl.load_study(write_deck(tmp_path, twist=5.0))
-    t = BladeTable(station=[0, 1.0], EA=1e8, EI_y=1e4, EI_z=2e4, rhoA=1.0, cm_y=[0, 0.01])
-    with pytest.raises(ValueError, match=r"offsets \(cm_y\)"):
-        table_to_beam(t, n_elements=4)
 
 
 def test_table_to_beam_passes_only_the_nonzero_section_columns(monkeypatch):
