@@ -275,3 +275,101 @@ def test_the_cascade_motion_agrees_with_its_own_placements():
         np.testing.assert_allclose(V, R.T @ pdot, rtol=0, atol=1e-4 * (np.abs(V).max() + 1))
         np.testing.assert_allclose(w, [W[2, 1], W[0, 2], W[1, 0]], rtol=0,
                                    atol=1e-4 * (np.abs(w).max() + 1))  # fmt: skip
+
+
+def test_careless_robot_inputs_are_named(tmp_path):
+    urdf = fl.robots.directory() / "planar_two_link.urdf"
+    spec = dict(
+        name="forearm", frame="forearm", length=0.8,
+        material=dict(E=70e9, rho=2700.0), section=dict(rectangle=[0.004, 0.02]),
+    )  # fmt: skip
+    cases = [
+        (lambda: fl.FlexibleRobot.from_toml(None), "path must be a file path"),
+        (lambda: fl.FlexibleRobot.from_toml(tmp_path), "is a directory"),
+        (lambda: fl.FlexibleRobot.from_urdf(None, [spec]), "urdf must be a file path"),
+        (lambda: fl.FlexibleRobot.from_urdf(urdf, spec), "links must be a non-empty list"),
+        (lambda: fl.FlexibleRobot.from_urdf(urdf, []), "links must be a non-empty list"),
+        (lambda: fl.FlexibleRobot.from_urdf(urdf, [1]), r"links\[0\] must be a table"),
+        (lambda: fl.FlexibleRobot.from_urdf(urdf, [spec], free_flyer="no"), "free_flyer"),
+        (lambda: fl.FlexibleRobot.from_urdf(urdf, [spec], name=42), "name must be a string"),
+        (lambda: fl.FlexibleRobot.from_urdf(urdf, [{**spec, "n_elements": 10**9}]),
+         "n_elements"),
+        (lambda: fl.FlexibleRobot.from_urdf(urdf, [{**spec, "motion_induced_stiffness": "no"}]),
+         r"links\[0\].motion_induced_stiffness"),
+    ]  # fmt: skip
+    for call, match in cases:
+        with pytest.raises(ValueError, match=match):
+            call()
+    binary = tmp_path / "robot.toml"
+    binary.write_bytes(b"\xff\xfe\x00garbage")
+    with pytest.raises(ValueError, match="not a text"):
+        fl.FlexibleRobot.from_toml(binary)
+    robot = fl.FlexibleRobot.from_urdf(urdf, [spec])
+    traj = fl.JointTrajectory.point_to_point(robot.model, [0.0, 0.0], [0.5, 0.5], 0.5)
+    for kwargs, match in (
+        (dict(trajectory=np.zeros(2)), "trajectory must be"),
+        (dict(trajectory=traj, initial={"nope": "rest"}), "initial names links"),
+        (dict(trajectory=traj, foo=1), "unknown options"),
+        (dict(trajectory=traj, rho_inf=0.5), "rho_inf"),
+        (dict(trajectory=traj, free=["elbow"]), "give torques"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            fl.simulate_robot(robot, t_end=0.1, dt=0.01, **kwargs)
+
+
+def test_a_run_that_ends_early_keeps_every_link_it_ran():
+    # Oracle: the run's own bookkeeping. A callback that stops the first blade of a rotor
+    # ends the robot run there: that blade is kept, the blades not yet run are named, no
+    # torques are claimed; a callback that raises gives a SimulationError holding the
+    # robot result up to then.
+    robot = fl.robots.load("rotor3")
+    spin = fl.SpinUp([0, 0, 1], 3.0, 2.0)
+    t = np.arange(0.0, 3.01, 0.01)
+    traj = fl.JointTrajectory.from_samples(
+        robot.model, t, np.array([spin.speed(x)[2] for x in t])[:, None]
+    )
+    res = fl.simulate_robot(robot, traj, t_end=2.0, dt=1e-2, output_every=5,
+                            callback=lambda integ: integ.t < 1.0)  # fmt: skip
+    assert res.status == "stopped" and res.t[-1] == pytest.approx(1.0)
+    assert list(res.responses) == ["blade1"] and res.torques is None
+    assert "not run: ['blade2', 'blade3']" in res.notes[-1]
+
+    def bad(integ):
+        if integ.t > 0.5:
+            raise ZeroDivisionError("x")
+
+    with pytest.raises(fl.SimulationError, match="callback raised.*ZeroDivisionError") as err:
+        fl.simulate_robot(robot, traj, t_end=2.0, dt=1e-2, callback=bad)
+    assert isinstance(err.value.response, fl.RobotResult)
+    assert err.value.response.t[-1] == pytest.approx(0.51)
+
+
+def test_robot_result_files_load_without_their_robot(tmp_path):
+    # A result whose robot file has gone (or changed) still gives its responses and arrays.
+    import shutil
+    import warnings
+
+    src = fl.robots.directory()
+    for f in ("planar_two_link.toml", "planar_two_link.urdf"):
+        shutil.copy(src / f, tmp_path / f)
+    robot = fl.FlexibleRobot.from_toml(tmp_path / "planar_two_link.toml")
+    traj = fl.JointTrajectory.point_to_point(robot.model, [0.0, 0.0], [0.5, 0.5], 0.3)
+    res = fl.simulate_robot(robot, traj, t_end=0.4, dt=2e-3, output_every=10)
+    path = res.save(tmp_path / "run.npz")
+    toml = tmp_path / "planar_two_link.toml"
+    toml.write_text(toml.read_text().replace("n_elements = 12", "n_elements = 6"))
+    with pytest.warns(UserWarning, match="has changed since this run"):
+        back = fl.RobotResult.load(path)
+    assert back.robot is None
+    np.testing.assert_array_equal(back.responses["forearm"].d, res.responses["forearm"].d)
+    with pytest.raises(ValueError, match="no robot"):
+        back.frame_placements("tool")
+    toml.unlink()
+    with pytest.warns(UserWarning, match="cannot be rebuilt"):
+        back = fl.RobotResult.load(path)
+    np.testing.assert_array_equal(back.torques, res.torques)
+    with pytest.raises(ValueError, match="is a directory"):
+        res.save(tmp_path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        res.save(tmp_path / "again.npz")  # a robot from a file: no warning

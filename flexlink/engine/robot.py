@@ -185,6 +185,18 @@ class FlexibleRobot:
         free_flyer : bool
             Give the model a free-flyer root joint (a flying base).
         """
+        urdf = _path("urdf", urdf)
+        if isinstance(package_dirs, str | Path):
+            package_dirs = [package_dirs]
+        if not isinstance(free_flyer, bool | np.bool_):
+            raise ValueError(f"free_flyer must be True or False, got {free_flyer!r}")
+        if name is not None and not isinstance(name, str):
+            raise ValueError(f"name must be a string, got {name!r}")
+        if isinstance(links, dict) or not isinstance(links, list | tuple) or not links:
+            raise ValueError(
+                "links must be a non-empty list of dicts, one per flexible link (the keys of a "
+                f"robot file's [[links]] tables); got {type(links).__name__}"
+            )
         model, collision, visual = _build_urdf(urdf, package_dirs, free_flyer)
         specs = [_check_link_spec(spec, f"links[{k}]") for k, spec in enumerate(links)]
         built = [_build_link(model, spec, f"links[{k}]") for k, spec in enumerate(specs)]
@@ -220,11 +232,15 @@ class FlexibleRobot:
     @classmethod
     def from_toml(cls, path) -> FlexibleRobot:
         """Build from a robot file (TOML; see the module docstring)."""
-        path = Path(path)
+        path = _path("path", path)
+        if path.is_dir():
+            raise ValueError(f"robot file {str(path)!r} is a directory: give the .toml file")
         if not path.is_file():
             raise ValueError(f"robot file {str(path)!r} does not exist")
         try:
-            doc = tomllib.loads(path.read_text())
+            doc = tomllib.loads(path.read_text(encoding="utf-8"))
+        except UnicodeDecodeError:
+            raise ValueError(f"robot file {str(path)!r} is not a text (TOML) file") from None
         except tomllib.TOMLDecodeError as err:
             raise ValueError(f"robot file {str(path)!r} is not valid TOML: {err}") from None
         _unknown(doc, ROBOT_KEYS, "")
@@ -236,13 +252,18 @@ class FlexibleRobot:
         defaults = doc.get("defaults", {})
         _unknown(defaults, LINK_KEYS - {"name"}, "defaults")
         urdf, package_dirs = _resolve_urdf(str(doc["urdf"]), path.parent)
+        for k, spec in enumerate(doc["links"]):
+            if not isinstance(spec, dict):
+                raise ValueError(f"links[{k}] must be a [[links]] table, got {spec!r}")
         specs = [{**defaults, **spec} for spec in doc["links"]]
+        free_flyer = doc.get("free_flyer", False)
+        if not isinstance(free_flyer, bool):
+            raise ValueError(f"free_flyer must be true or false, got {free_flyer!r}")
+        name = doc.get("name", path.stem)
+        if not isinstance(name, str):
+            raise ValueError(f"name must be a string, got {name!r}")
         robot = cls.from_urdf(
-            urdf,
-            specs,
-            package_dirs=package_dirs,
-            free_flyer=bool(doc.get("free_flyer", False)),
-            name=doc.get("name", path.stem),
+            urdf, specs, package_dirs=package_dirs, free_flyer=free_flyer, name=name
         )
         robot.source = path
         robot.description = doc.get("description", "")
@@ -287,9 +308,21 @@ def _resolve_urdf(urdf: str, here: Path) -> tuple[Path, list[str]]:
     return (path if path.is_absolute() else here / path), [str(here)]
 
 
+def _path(name: str, value) -> Path:
+    if not isinstance(value, str | Path) or not str(value):
+        raise ValueError(f"{name} must be a file path (str or Path), got {value!r}")
+    return Path(value)
+
+
+#: Most elements of one flexible link (a bigger mesh is a mistake, and would fill memory).
+MAX_ELEMENTS = 20_000
+
+
 def _build_urdf(urdf, package_dirs, free_flyer: bool):
     pin = pinocchio()
     path = Path(urdf)
+    if path.is_dir():
+        raise ValueError(f"urdf {str(path)!r} is a directory: give the .urdf file")
     if not path.is_file():
         raise ValueError(f"urdf {str(path)!r} does not exist")
     dirs = [str(d) for d in (package_dirs or [path.parent])]
@@ -420,6 +453,10 @@ def _payload(spec: dict, where: str) -> TipBody:
 def _build_beam(spec: dict, where: str, payload: TipBody | None) -> Beam:
     theory = spec.get("theory", "euler-bernoulli")
     n = spec.get("n_elements", 20)
+    if isinstance(n, int) and not isinstance(n, bool) and n > MAX_ELEMENTS:
+        raise ValueError(f"{where}.n_elements = {n} is more than {MAX_ELEMENTS} elements")
+    if "table" in spec and not isinstance(spec["table"], dict):
+        raise ValueError(f"{where}.table must be a table of arrays, got {spec['table']!r}")
     try:
         if "table" in spec:
             table = dict(spec["table"])
@@ -459,6 +496,8 @@ def _build_link(model, spec: dict, where: str) -> FlexibleLink:
     beam = _build_beam(spec, where, payload)
     fMb = _root_placement(spec.get("root", {}), f"{where}.root")
     mis = spec.get("motion_induced_stiffness", True)
+    if not isinstance(mis, bool | np.bool_):
+        raise ValueError(f"{where}.motion_induced_stiffness must be true or false, got {mis!r}")
     return FlexibleLink(
         name=str(spec["name"]),
         frame=str(frame),

@@ -24,18 +24,20 @@ trajectory whatever the links do, and the links react. Within that:
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from .. import _checks
 from ..analysis.deformed import tip_pose
 from ..analysis.reactions import root_wrench
 from ..beam import Beam, TipBody
 from ..fe.model import BeamModel
 from ..motion import Motion
 from ..transient.integrator import simulate
-from ..transient.response import Response
+from ..transient.response import Response, SimulationError
 from ._pin import pinocchio
 from .robot import FlexibleRobot, frame_id
 from .torques import external_forces, rigid_model
@@ -55,14 +57,19 @@ class RobotResult:
         The joint trajectory at the output times.
     responses : dict name -> Response
         Each flexible link's time response.
-    torques : ndarray, shape (m, nv)
-        Joint torques with the links flexible (N·m or N).
-    torques_rigid : ndarray, shape (m, nv)
+    torques : ndarray, shape (m, nv), or None
+        Joint torques with the links flexible (N·m or N); None when a run ended
+        before every link was run.
+    torques_rigid : ndarray, shape (m, nv), or None
         The same with every link rigid (beam and payload appended as rigid bodies).
     wrenches : dict name -> ndarray, shape (m, 6)
         Each link's root wrench ``[force, moment]`` in its root frame ``b``.
     notes : list of str
-        The approximations this run made (frozen downstream bodies).
+        The approximations this run made (frozen downstream bodies), and how it ended.
+    status, message : str
+        ``"completed"``, or how and why a link ended the run early (``"stopped"``,
+        ``"interrupted"``, ``"failed"``): every link is then kept up to the time all
+        reached, and the links not yet run are missing.
     """
 
     robot: FlexibleRobot
@@ -71,18 +78,24 @@ class RobotResult:
     v: np.ndarray
     a: np.ndarray
     responses: dict
-    torques: np.ndarray
-    torques_rigid: np.ndarray
+    torques: np.ndarray | None
+    torques_rigid: np.ndarray | None
     wrenches: dict
     notes: list = field(default_factory=list)
 
     def __repr__(self) -> str:
         links = ", ".join(f"{k}: {r.status}" for k, r in self.responses.items())
-        return f"RobotResult({self.robot.name!r}, {self.t.size} outputs, links {{{links}}})"
+        name = self.robot.name if self.robot is not None else "?"
+        return f"RobotResult({name!r}, {self.t.size} outputs, links {{{links}}})"
+
+    status: str = "completed"
+    message: str = ""
 
     @property
     def elastic_torques(self) -> np.ndarray:
         """``torques − torques_rigid``: the torque of the links' elastic motion."""
+        if self.torques is None or self.torques_rigid is None:
+            raise ValueError("this result has no torques: the run ended before every link ran")
         return self.torques - self.torques_rigid
 
     def frame_placements(self, frame, *, scale: float = 1.0) -> np.ndarray:
@@ -92,6 +105,8 @@ class RobotResult:
         magnifies the deformation, as a viewer would).
         """
         pin = pinocchio()
+        self._need_robot()
+        scale = _checks.finite("scale", scale)
         model = self.robot.model
         fid = frame_id(model, frame)
         data = model.createData()
@@ -108,9 +123,18 @@ class RobotResult:
         tips = tip_pose(link.model, resp.d, scale=scale)
         return oMb @ tips @ bMf
 
+    def _need_robot(self) -> None:
+        if self.robot is None:
+            raise ValueError(
+                "this result has no robot (it could not be rebuilt when loaded): frame "
+                "placements need it"
+            )
+
     def root_placements(self, link: str) -> np.ndarray:
         """``oMb`` of a flexible link's root at the output times, ``(m, 4, 4)``."""
-        resp = self.responses[self.robot.link(link).name]
+        if link not in self.responses:
+            raise ValueError(f"no flexible link {link!r}; the links are {list(self.responses)}")
+        resp = self.responses[link]
         if resp.placements is None:  # pragma: no cover - PinocchioMotion always records them
             raise ValueError(f"the response of link {link!r} holds no placements")
         return resp.placements
@@ -132,11 +156,21 @@ class RobotResult:
         from ..motion import jsonable
         from ..transient import storage
 
+        if Path(path).is_dir():
+            raise ValueError(f"path {str(path)!r} is a directory: give a file name (.npz)")
         path = storage.target_path(path)
-        arrays = {
-            "t": self.t, "q": self.q, "v": self.v, "a": self.a,
-            "torques": self.torques, "torques_rigid": self.torques_rigid,
-        }  # fmt: skip
+        info = self.robot.rebuild_info()
+        if not info:
+            warnings.warn(
+                f"robot {self.robot.name!r} was built in code: RobotResult.load will give the "
+                "responses and arrays but no robot (build it with FlexibleRobot.from_toml or "
+                "from_urdf to have it rebuilt)",
+                stacklevel=2,
+            )
+        arrays = {"t": self.t, "q": self.q, "v": self.v, "a": self.a}
+        if self.torques is not None:
+            arrays["torques"] = self.torques
+            arrays["torques_rigid"] = self.torques_rigid
         for name, w in self.wrenches.items():
             arrays[f"wrench:{name}"] = w
         with tempfile.TemporaryDirectory() as tmp:
@@ -145,11 +179,21 @@ class RobotResult:
                 arrays[f"response:{name}"] = np.frombuffer(f.read_bytes(), dtype=np.uint8)
         meta = {
             "kind": ROBOT_RESULT,
-            "robot": jsonable(self.robot.rebuild_info()),
+            "robot": jsonable(info),
             "robot_name": self.robot.name,
             "links": list(self.responses),
+            "link_check": {  # to tell, on load, whether the robot file still describes the run
+                lk.name: {
+                    "frame": lk.frame,
+                    "length": lk.length,
+                    "n_dof": lk.model.n_dof,
+                    "root": lk.root_placement.tolist(),
+                }
+                for lk in self.robot.links
+            },  # fmt: skip
             "notes": list(self.notes),
-            "status": getattr(self, "status", "completed"),
+            "status": self.status,
+            "message": self.message,
         }
         return storage.write(path, arrays, storage.json_safe(meta),
                              encode={"q", "v", "a", "torques", "torques_rigid"})  # fmt: skip
@@ -168,25 +212,63 @@ class RobotResult:
                 raise storage.FileFormatError(
                     f"{where} is not a robot result file (a Response file? use fl.Response.load)"
                 )
-            try:
-                robot = FlexibleRobot.rebuild(meta["robot"])
-            except (KeyError, ValueError) as err:
-                raise storage.FileFormatError(
-                    f"{where}: its robot cannot be rebuilt ({err})"
-                ) from None
-            arrays = {k: f.array(k) for k in ("t", "q", "v", "a", "torques", "torques_rigid")}
+            for key in ("links", "notes", "robot"):
+                if key not in meta:
+                    raise storage.FileFormatError(f"{where} is damaged: its meta has no {key!r}")
+            arrays = {k: f.array(k) for k in ("t", "q", "v", "a")}
+            for k in ("torques", "torques_rigid"):
+                arrays[k] = f.array(k, required=False)
             responses, wrenches = {}, {}
             with tempfile.TemporaryDirectory() as tmp:
                 for name in meta["links"]:
                     p = Path(tmp) / f"{len(responses)}.npz"
                     p.write_bytes(f.array(f"response:{name}").tobytes())
-                    responses[name] = Response.load(p)
+                    try:
+                        responses[name] = Response.load(p)
+                    except ValueError as err:
+                        raise storage.FileFormatError(
+                            f"{where} is damaged: the response of link {name!r}: {err}"
+                        ) from None
                     wrenches[name] = f.array(f"wrench:{name}")
+        robot = _rebuild(meta, where)
         a = arrays
         out = cls(robot, a["t"], a["q"], a["v"], a["a"], responses, a["torques"],
                   a["torques_rigid"], wrenches, list(meta["notes"]))  # fmt: skip
         out.status = meta.get("status", "completed")
+        out.message = meta.get("message", "")
         return out
+
+
+def _rebuild(meta: dict, where: str):
+    """The run's robot from its source, or None (with a warning) when it cannot be had."""
+    try:
+        robot = FlexibleRobot.rebuild(meta["robot"])
+    except (ValueError, OSError) as err:
+        warnings.warn(
+            f"{where}: the robot cannot be rebuilt ({err}); the responses and arrays are "
+            "loaded, robot is None (frame placements need it)",
+            stacklevel=3,
+        )
+        return None
+    for name, want in meta.get("link_check", {}).items():
+        try:
+            lk = robot.link(name)
+        except ValueError:
+            lk = None
+        same = lk is not None and (
+            lk.frame == want["frame"]
+            and abs(lk.length - want["length"]) <= 1e-12 * want["length"]
+            and lk.model.n_dof == want["n_dof"]
+            and np.allclose(lk.root_placement, want["root"], rtol=0, atol=1e-12)
+        )
+        if not same:
+            warnings.warn(
+                f"{where}: the robot file has changed since this run (link {name!r} differs); "
+                "the responses and arrays are loaded, robot is None",
+                stacklevel=3,
+            )
+            return None
+    return robot
 
 
 #: The ``kind`` of a robot result file's meta.
@@ -325,6 +407,10 @@ def simulate_robot(
 
     if not isinstance(robot, FlexibleRobot):
         raise ValueError(f"robot must be a flexlink FlexibleRobot, got {type(robot).__name__}")
+    if not robot.links:
+        raise ValueError(f"robot {robot.name!r} has no flexible links: nothing for flexlink to run")
+    if free is not None and torques is None:
+        raise ValueError("free names joints driven by torques: give torques= as well")
     if torques is not None or free is not None:
         from .coupled import simulate_coupled
 
@@ -351,9 +437,30 @@ def simulate_robot(
         raise ValueError("trajectory is required: a fl.JointTrajectory of the robot's model")
     if t_end is None or dt is None:
         raise ValueError("t_end and dt are required (s)")
+    if rho_inf != 1.0:
+        raise ValueError(
+            "rho_inf is for torque-driven runs (torques=); a trajectory-driven run takes "
+            "scheme=fl.GeneralizedAlpha(rho_inf)"
+        )
+    _check_options(options)
+    if not (callable(trajectory) or callable(getattr(trajectory, "evaluate", None))):
+        raise ValueError(
+            "trajectory must be a fl.JointTrajectory (or a callable t -> (q, v, a)), got "
+            f"{type(trajectory).__name__}"
+        )
+    if isinstance(initial, dict):
+        names = {lk.name for lk in robot.links}
+        unknown, missing = set(initial) - names, names - set(initial)
+        if unknown or missing:
+            raise ValueError(
+                f"initial names links {sorted(unknown)} the robot does not have"
+                if unknown
+                else f"initial must give every flexible link; missing {sorted(missing)}"
+            )
     q0, _, _ = _evaluate(trajectory, 0.0, robot)
     responses: dict[str, Response] = {}
     notes = []
+    ended, failure = None, None
     for link in robot.links:
         body, frozen = _frozen_downstream(robot, link, q0)
         model = _with_tip_body(link, body) if frozen else link.model
@@ -373,17 +480,76 @@ def simulate_robot(
                 "(one-way cascade)"
             )
         init = initial[link.name] if isinstance(initial, dict) else initial
-        responses[link.name] = simulate(model, motion, t_end, dt, initial=init, **options)
+        try:
+            r = simulate(model, motion, t_end, dt, initial=init, **options)
+        except SimulationError as err:
+            failure, r = err, err.response
+        responses[link.name] = r
+        if failure is not None or r.status != "completed":
+            ended = link.name  # a link stopped, was interrupted or failed: stop the others
+            break
+    result = _result(robot, trajectory, responses, notes)
+    if ended is not None:
+        r = responses[ended]
+        skipped = [lk.name for lk in robot.links if lk.name not in responses]
+        result.status, result.message = r.status, f"link {ended!r}: {r.message}"
+        result.notes.append(
+            f"the run ended early in link {ended!r} ({r.status}: {r.message}); every link is "
+            f"kept up to t = {result.t[-1]:g} s"
+            + (f"; not run: {skipped} (no torques)" if skipped else "")
+        )
+    if failure is not None:
+        raise SimulationError(
+            f"{failure} (link {ended!r}); the robot result up to then is in err.response",
+            result,
+        ) from None
+    return result
+
+
+def _check_options(options: dict) -> None:
+    """The options ``simulate_robot`` passes to :func:`flexlink.simulate`, named if unknown."""
+    import inspect
+
+    allowed = set(inspect.signature(simulate).parameters) - {"model", "motion", "t_end", "dt",
+                                                              "initial"}  # fmt: skip
+    unknown = sorted(set(options) - allowed)
+    if unknown:
+        raise ValueError(
+            f"simulate_robot got unknown options {unknown}; it takes the trajectory, t_end, dt, "
+            f"torques, free, initial, rho_inf and these options of fl.simulate: {sorted(allowed)}"
+        )
+
+
+def _truncate(resp: Response, t_stop: float) -> Response:
+    import dataclasses
+
+    k = int(np.searchsorted(resp.t, t_stop * (1 + 1e-12), side="right"))
+    if k >= resp.t.size:
+        return resp
+    cut = {n: getattr(resp, n)[:k] for n in ("t", "d", "d_dot", "d_ddot", "kinematics")}
+    if resp.placements is not None:
+        cut["placements"] = resp.placements[:k]
+    return dataclasses.replace(resp, **cut)
+
+
+def _result(robot, trajectory, responses: dict, notes: list) -> RobotResult:
+    """The robot result of the responses there are, on the times all of them reached."""
+    t_stop = min(r.t[-1] for r in responses.values()) if responses else 0.0
+    responses = {name: _truncate(r, t_stop) for name, r in responses.items()}
     t = next(iter(responses.values())).t
-    q, v, a = (
-        np.array(x) for x in zip(*(_evaluate(trajectory, tk, robot) for tk in t), strict=True)
-    )
+    states = [_evaluate(trajectory, tk, robot) for tk in t]
+    q, v, a = (np.array(x) for x in zip(*states, strict=True))
     wrenches = {
         name: root_wrench(r.model, r.kinematics, r.d, r.d_dot, r.d_ddot).vector
         for name, r in responses.items()
     }
-    tau, tau_rigid = _torques(robot, q, v, a, wrenches)
-    return RobotResult(robot, t, q, v, a, responses, tau, tau_rigid, wrenches, notes)
+    if len(responses) == len(robot.links):
+        tau, tau_rigid = _torques(robot, q, v, a, wrenches)
+    else:
+        tau = tau_rigid = None
+    result = RobotResult(robot, t, q, v, a, responses, tau, tau_rigid, wrenches, notes)
+    result.status, result.message = "completed", ""
+    return result
 
 
 def _evaluate(trajectory, t: float, robot):

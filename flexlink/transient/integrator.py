@@ -630,7 +630,7 @@ def simulate(
                 elif k % every == 0 or k == n_steps:
                     kin = integ.kinematics if af == 0.0 else kinematics(integ.t)
                     record(integ.t, integ.state, kin)
-                if callback is not None and rec.count > j and callback(integ) is False:
+                if callback is not None and rec.count > j and _call_back(callback, integ) is False:
                     status, message = "stopped", f"stopped by the callback at t = {integ.t:g} s"
                     break
                 if (k & 1023) == 0:
@@ -703,6 +703,18 @@ def _response(integ: Integrator, rec: Recorder, j: int, status: str, message: st
         placements=placements,
         events=tuple(integ.events),
     )
+
+
+def _call_back(callback, integ):
+    """The user's callback; whatever it raises (but Ctrl-C) becomes a SimulationError."""
+    try:
+        return callback(integ)
+    except KeyboardInterrupt:
+        raise
+    except Exception as exc:
+        raise SimulationError(
+            f"the callback raised at t = {integ.t:g} s: {type(exc).__name__}: {exc}", None
+        ) from exc
 
 
 def _empty(model: BeamModel, message: str) -> Response:
