@@ -83,6 +83,9 @@ class TubeSection:
         return np.concatenate(pts), np.concatenate(nrm)
 
 
+#: Most drawn pieces per element (finer than this draws nothing more, and costs memory).
+MAX_PER_ELEMENT = 64
+
 #: Thinnest drawn radius of the default section, as a fraction of the beam length.
 MIN_RADIUS = 0.01
 
@@ -108,16 +111,31 @@ def as_section(model: BeamModel, section=None) -> TubeSection:
         return default_section(model)
     if isinstance(section, TubeSection):
         return section
-    if np.ndim(section) == 0:
-        return TubeSection.circle(float(section))
-    b, h = section
-    return TubeSection.rectangle(float(b), float(h))
+    forms = "a radius in m (0.02), a rectangle (b, h) in m ((0.02, 0.01)), a TubeSection or None"
+    if isinstance(section, (str, bytes, bool, np.bool_)):
+        raise ValueError(f"section must be {forms}; got {section!r}")
+    try:
+        size = np.asarray(section, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"section must be {forms}; got {section!r}") from None
+    if size.ndim == 0:
+        return TubeSection.circle(float(size))
+    if size.shape != (2,):
+        raise ValueError(f"section must be {forms}; got {section!r} (shape {size.shape})")
+    return TubeSection.rectangle(float(size[0]), float(size[1]))
 
 
 def stations(model: BeamModel, per_element: int = 4) -> np.ndarray:
     """Span positions, m: ``per_element`` equal pieces per element, nodes included."""
-    if int(per_element) < 1:
-        raise ValueError(f"per_element must be a positive integer, got {per_element!r}")
+    if (
+        isinstance(per_element, (bool, np.bool_))
+        or not isinstance(per_element, (int, np.integer))
+        or not 1 <= per_element <= MAX_PER_ELEMENT
+    ):
+        raise ValueError(
+            f"per_element (segments_per_element) must be an integer in 1..{MAX_PER_ELEMENT}, "
+            f"got {per_element!r}"
+        )
     nodes = model.beam.nodes
     f = np.arange(int(per_element)) / int(per_element)
     x = (nodes[:-1, None] + np.diff(nodes)[:, None] * f[None, :]).ravel()

@@ -118,6 +118,13 @@ def response_scene(
     return Scene(np.asarray(response.t)[idx], fps, [beam], title=f"flexlink: {name}")
 
 
+def mode_index(k, n: int) -> int:
+    """``k`` as a mode index in ``0..n-1``, else a ValueError naming ``mode`` and the range."""
+    if isinstance(k, (bool, np.bool_)) or not isinstance(k, (int, np.integer)) or not 0 <= k < n:
+        raise ValueError(f"mode (the mode index) must be an integer in 0..{n - 1}, got {k!r}")
+    return int(k)
+
+
 def mode_motion(
     model: BeamModel,
     modes,
@@ -135,8 +142,7 @@ def mode_motion(
     (default: 10 % of the beam length). ``t`` (s of the vibration) defaults
     to 61 instants over one period.
     """
-    if not 0 <= int(k) < len(modes.omega):
-        raise ValueError(f"mode index k must be in 0..{len(modes.omega) - 1}, got {k!r}")
+    k = mode_index(k, len(modes.omega))
     phi = np.asarray(modes.shapes[int(k)], dtype=complex)
     omega = float(modes.omega[int(k)])
     if phi.shape != (model.n_dof,):
@@ -174,7 +180,8 @@ def mode_scene(
     section=None,
 ) -> Scene:
     """Mode ``k`` vibrating, one period shown in ``period`` s of wall time, ``cycles`` times."""
-    omega = float(modes.omega[int(k)])
+    k = mode_index(k, len(modes.omega))
+    omega = float(modes.omega[k])
     n = int(round(period * fps * cycles)) + 1
     wall = np.arange(n) / fps
     t_mode = wall * (2.0 * np.pi / omega / period) if omega > 0 else wall

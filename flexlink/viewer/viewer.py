@@ -35,6 +35,77 @@ BEAM_COLOR = (1.0, 0.5, 0.0)  # orange: stands out from meshcat's grey grid and 
 ROOT = "/flexlink"
 
 
+# ---------------------------------------------------------------- checking options
+def _factor(name: str, value, what: str, *, allow_zero: bool = False) -> float:
+    """``value`` as a finite float > 0 (>= 0 with ``allow_zero``), else a ValueError naming it."""
+    rel = ">= 0" if allow_zero else "> 0"
+    if isinstance(value, (bool, np.bool_, str, bytes)) or value is None:
+        raise ValueError(f"{name} must be a finite number {rel} ({what}), got {value!r}")
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a finite number {rel} ({what}), got {value!r}") from None
+    if not math.isfinite(x) or x < 0 or (x == 0 and not allow_zero):
+        raise ValueError(f"{name} must be a finite number {rel} ({what}), got {value!r}")
+    return x
+
+
+def _flag(name: str, value) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
+def _color_by(value) -> str:
+    if not isinstance(value, str) or value not in geo.COLOR_BY:
+        raise ValueError(f"color_by must be one of {geo.COLOR_BY}, got {value!r}")
+    return value
+
+
+def _pieces(name: str, value) -> int:
+    top = geo.MAX_PER_ELEMENT
+    if (
+        isinstance(value, (bool, np.bool_))
+        or not isinstance(value, (int, np.integer))
+        or not 1 <= value <= top
+    ):
+        raise ValueError(
+            f"{name} must be an integer in 1..{top} (pieces drawn per element), got {value!r}"
+        )
+    return int(value)
+
+
+def _check_finite_drawing(scene: sc.Scene, tubes, scale: float) -> None:
+    """Every beam's deformation, and its drawing at ``scale``, finite at every frame."""
+    for b, tb in zip(scene.beams, tubes, strict=True):
+        d = np.asarray(b.d, dtype=float)
+        bad = ~np.isfinite(d)
+        if bad.any():
+            j, i = np.argwhere(bad)[0]
+            raise ValueError(
+                f"the deformation of beam {b.name!r} is not finite at t = {scene.t[j]:.6g} s "
+                f"(d[{i}] = {float(d[j, i])!r}): the run diverged or its result is damaged; "
+                "draw only the outputs before it"
+            )
+        with np.errstate(over="ignore", invalid="ignore"):
+            p, R = tb.sampler.frames(d, scale=scale)
+            ok = np.isfinite(p).all(axis=(-1, -2)) & np.isfinite(R).all(axis=(-1, -2, -3))
+        if not ok.all():
+            j = int(np.argmin(ok))
+            raise ValueError(
+                f"scale = {scale!r} makes the drawn deformation of beam {b.name!r} overflow "
+                f"(not finite at t = {scene.t[j]:.6g} s): choose a smaller scale"
+            )
+    for body in scene.bodies:
+        ok = np.isfinite(body.placements).all(axis=(-1, -2))
+        if not ok.all():
+            j = int(np.argmin(ok))
+            raise ValueError(
+                f"the placement of {body.name!r} is not finite at t = {scene.t[j]:.6g} s: "
+                "the run diverged or its result is damaged"
+            )
+
+
 # ---------------------------------------------------------------- building scenes
 def scene_of(
     obj,
@@ -55,6 +126,11 @@ def scene_of(
     """
     if isinstance(obj, sc.Scene):
         return obj
+    fps = _factor("fps", fps, "frames per second")
+    speed = _factor("speed", speed, "real-time factor")
+    scale = _factor("scale", scale, "deformation scale factor", allow_zero=True)
+    if amplitude is not None:
+        amplitude = _factor("amplitude", amplitude, "largest translation of the mode, m")
     if sc.is_robot_result(obj):
         return sc.robot_scene(obj, fps=fps, speed=speed, scale=scale, rigid=rigid)
     if hasattr(obj, "shapes") and hasattr(obj, "omega"):
@@ -99,10 +175,8 @@ class _Drawer:
         vmin: float | None = None,
         vmax: float | None = None,
     ) -> None:
-        if color_by not in geo.COLOR_BY:
-            raise ValueError(f"color_by must be one of {geo.COLOR_BY}, got {color_by!r}")
-        if not (np.isfinite(scale) and scale >= 0):
-            raise ValueError(f"scale must be a non-negative factor, got {scale!r}")
+        color_by = _color_by(color_by)
+        scale = _factor("scale", scale, "deformation scale factor", allow_zero=True)
         self.mc = meshcat()
         self.vis, self.scene = vis, scene
         self.scale, self.color_by = float(scale), color_by
@@ -111,6 +185,7 @@ class _Drawer:
                             per_element=per_element, n_around=n_around)
             for b in scene.beams
         ]  # fmt: skip
+        _check_finite_drawing(scene, self.tubes, self.scale)
         self.range = self._range(vmin, vmax)
         self._mesh_class = _mesh_with_normals(self.mc)
         self.animated = False
@@ -455,6 +530,18 @@ def export_html(
     ``segments_per_element`` pieces per element. ``#t=<s>`` after the file
     name pauses the animation at that time (s of the animation).
     """
+    if not isinstance(path, (str, os.PathLike)) or str(path) == "":
+        raise ValueError(f"path must be the HTML file to write (a str or Path), got {path!r}")
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(
+            f"path {str(path)!r} is a directory: give the HTML file to write, "
+            f"e.g. {str(path / 'view.html')!r}"
+        )
+    _color_by(color_by)
+    _pieces("segments_per_element", segments_per_element)
+    _flag("play", play)
+    _flag("loop", loop)
     scene = scene_of(
         obj, model=model, fps=fps, speed=speed, scale=scale, rigid=rigid, mode=mode,
         amplitude=amplitude, section=section,
@@ -463,11 +550,13 @@ def export_html(
         scene, scale=scale, color_by=color_by, section=section,
         segments_per_element=segments_per_element, play=play, loop=loop,
     )  # fmt: skip
-    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(html, encoding="utf-8")
-    os.replace(tmp, path)
+    try:
+        tmp.write_text(html, encoding="utf-8")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
     return path
 
 
@@ -482,6 +571,8 @@ def scene_html(
     loop: bool = False,
 ) -> str:
     """The standalone HTML page of a scene (see :func:`export_html`)."""
+    _pieces("segments_per_element", segments_per_element)
+    play, loop = _flag("play", play), _flag("loop", loop)
     mc = meshcat()
     window = _RecordingWindow()
     vis = mc.Visualizer(window=window)
@@ -618,6 +709,8 @@ class Viewer:
         """
         if self._drawer is None:
             raise ViewerError("nothing to play: call show() first")
+        loop = _flag("loop", loop)
+        speed = _factor("speed", speed, "real-time factor")
         dt = 1.0 / (self.scene.fps * speed)
         n = self.scene.n_frames
         start = time.perf_counter()
@@ -641,6 +734,8 @@ class Viewer:
 
     def animate(self, *, segments_per_element: int = 1, play: bool = True) -> None:
         """Send the loaded scene as a meshcat animation (the browser plays and scrubs it)."""
+        _pieces("segments_per_element", segments_per_element)
+        play = _flag("play", play)
         if self._drawer is None:
             raise ViewerError("nothing to animate: call show() first")
         anim = self._call(self._drawer.animation, per_element=segments_per_element)
