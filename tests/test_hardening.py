@@ -75,3 +75,63 @@ def test_export_html_bad_paths_modes_and_data(spin, tmp_path):
     with pytest.raises(ValueError, match=r"not finite at t = 0\.2 s"):
         export_html(broken, tmp_path / "nan.html")
     assert not (tmp_path / "nan.html").exists()
+
+
+# ---------------------------------------------------------------- JointTrajectory
+@pytest.fixture(scope="module")
+def arm():
+    pytest.importorskip("pinocchio")
+    return fl.robots.load("planar_two_link").model
+
+
+def test_joint_trajectory_bad_input_names_the_argument(arm):
+    JT = fl.JointTrajectory
+    m = arm
+    z = [0.0, 0.0]
+    tr = JT.point_to_point(m, z, [1.0, 1.0], 1.0)
+    cases = [
+        (lambda: tr.sample("x"), TypeError, "times"),
+        (lambda: JT.from_function(m, lambda t: (["a", "b"], z, z), 0, 1), TypeError, r"f\(0\): q"),
+        (lambda: JT.from_function(m, lambda: (z, z, z), 0, 1), TypeError, r"f\(t\) -> \(q, v, a\)"),
+        (lambda: JT.from_torques(m, z, z, lambda t, q, v: "x", 0.1), TypeError, r"torques\(0\)"),
+        (lambda: JT.from_torques(m, z, z, lambda t, q: z, 0.1), TypeError, r"tau\(t, q, v\)"),
+        (lambda: JT.from_torques(m, z, z, lambda t: None, 0.1), TypeError, "returned None"),
+        (lambda: JT.point_to_point(m, z, [1, 1], 1e-300), ValueError, "duration"),
+        (lambda: JT.from_torques(m, z, z, z, 1e6, 1e-3), ValueError, "dt = 0.001 s .* t_end"),
+        (lambda: JT.from_torques(m, z, z, z, 1.0, 1e-300), ValueError, "dt = 1e-300"),
+        (lambda: JT.from_samples(m, [0, 1e-300, 2e-300], np.eye(3, 2)), ValueError, "t is too"),
+        (lambda: JT.from_samples(m, [0, 1e300, 2e300], np.eye(3, 2)), ValueError, "^t runs"),
+        (
+            lambda: JT.point_to_point(m, z, [1, 1], 1.0, accel_fraction=0.1),
+            ValueError,
+            "accel_fraction",
+        ),
+    ]
+    for call, error, words in cases:
+        with pytest.raises(error, match=words):
+            call()
+    # the trapezoidal profile still takes it
+    JT.point_to_point(m, z, [1, 1], 1.0, profile="trapezoidal", accel_fraction=0.1)
+
+
+def test_joint_trajectory_limits_warn_naming_joint_and_limit(arm):
+    JT = fl.JointTrajectory
+    z = [0.0, 0.0]
+    with pytest.warns(UserWarning, match=r"q1: joint 'shoulder' at 100 .* upper position limit"):
+        JT.point_to_point(arm, z, [100.0, 0.0], 1.0)
+    with pytest.warns(UserWarning, match=r"'elbow' exceeds its effort limit 200"):
+        JT.from_torques(arm, z, z, [0.0, 1000.0], 0.01)
+
+
+# ---------------------------------------------------------------- PinocchioMotion
+def test_pinocchio_motion_refuses_bad_times_and_placements(arm):
+    tr = fl.JointTrajectory.point_to_point(arm, [0, 0], [1, 1], 1.0)
+    pm = fl.PinocchioMotion(arm, "forearm", tr)
+    for t in ("a", np.nan, float("inf"), None):
+        with pytest.raises(ValueError, match="^t must be"):
+            pm.kinematics(t)
+    with pytest.raises(ValueError, match="^t must be finite"):
+        pm.placement(np.nan)
+    np.testing.assert_allclose(pm.kinematics(np.float64(0.5)), pm.kinematics(0.5))
+    with pytest.raises(ValueError, match="root_placement must be finite"):
+        fl.PinocchioMotion(arm, "forearm", tr, root_placement=np.full((4, 4), np.nan))

@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import inspect
 import math
+import warnings
 from bisect import bisect_right
 from collections.abc import Callable
 
@@ -51,6 +52,15 @@ PROFILES = ("quintic", "minimum_jerk", "cubic", "trapezoidal", "sine")
 KINDS = ("cubic", "quintic")
 #: ``h`` of the central difference of ``J(x)``, relative to the duration.
 JDOT_STEP = 1e-6
+
+#: Shortest duration or sample spacing, s (shorter ones overflow the profiles' 1/T², 1/h⁵).
+MIN_DURATION = 1e-9
+
+#: Largest sample time, s, in magnitude (about 31 700 years).
+MAX_TIME = 1e12
+
+#: Most integration steps :meth:`JointTrajectory.from_torques` takes (and samples it keeps).
+MAX_STEPS = 10_000_000
 
 
 # ---------------------------------------------------------------- validation
@@ -91,6 +101,19 @@ def _times(name: str, value) -> np.ndarray:
             f"{name} must be strictly increasing; "
             f"{name}[{k}] = {t[k]:g} {rel} {name}[{k + 1}] = {t[k + 1]:g}"
         )
+    span = t[-1] - t[0]
+    if max(abs(t[0]), abs(t[-1])) > MAX_TIME:
+        raise ValueError(
+            f"{name} runs from {t[0]:g} to {t[-1]:g} s: times must lie within ±{MAX_TIME:g} s "
+            "(the interpolation's powers of the spacing overflow); shift or rescale them"
+        )
+    k = int(np.argmin(dt))
+    if dt[k] < max(MIN_DURATION, 1e-12 * span):
+        raise ValueError(
+            f"{name} is too finely spaced: {name}[{k + 1}] - {name}[{k}] = {dt[k]:.3g} s, less "
+            f"than {max(MIN_DURATION, 1e-12 * span):.3g} s ({MIN_DURATION:g} s, and 1e-12 of "
+            "the span); the interpolation would be singular: merge or drop such samples"
+        )
     return t
 
 
@@ -128,6 +151,48 @@ def _configurations(name: str, value, m: int | None, model) -> np.ndarray:
                     "unit complex of a joint is not normalised; see pinocchio.normalize)"
                 )
     return q
+
+
+def _warn_position_limits(name: str, q: np.ndarray, model) -> None:
+    """Warn (once per call) when a 1-DOF joint of ``q`` (rows) leaves the model's limits."""
+    lo, hi = np.asarray(model.lowerPositionLimit), np.asarray(model.upperPositionLimit)
+    Q = np.asarray(q, dtype=float).reshape(-1, model.nq)
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        if joint.nq != 1 or joint.nv != 1:
+            continue
+        i = joint.idx_q
+        if not (np.isfinite(lo[i]) and np.isfinite(hi[i]) and lo[i] < hi[i]):
+            continue
+        col = Q[:, i]
+        over = np.flatnonzero((col < lo[i]) | (col > hi[i]))
+        if over.size:
+            x = float(col[over[0]])
+            which = "lower" if x < lo[i] else "upper"
+            limit = lo[i] if x < lo[i] else hi[i]
+            warnings.warn(
+                f"{name}: joint {model.names[j]!r} at {x:g} is beyond its {which} position "
+                f"limit {limit:g} in the model {model.name!r}",
+                UserWarning,
+                stacklevel=3,
+            )
+
+
+def _warn_effort_limits(where: str, tau: np.ndarray, model) -> bool:
+    """Warn when a torque of ``tau`` exceeds the model's effort limit; True if it warned."""
+    lim = np.asarray(model.effortLimit)
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        for i in range(joint.idx_v, joint.idx_v + joint.nv):
+            if np.isfinite(lim[i]) and lim[i] > 0 and abs(tau[i]) > lim[i]:
+                warnings.warn(
+                    f"{where}: the torque {float(tau[i]):g} of joint {model.names[j]!r} exceeds "
+                    f"its effort limit {float(lim[i]):g} in the model {model.name!r}",
+                    UserWarning,
+                    stacklevel=4,
+                )
+                return True
+    return False
 
 
 def _is_euclidean(model, q: np.ndarray) -> bool:
@@ -273,7 +338,10 @@ class JointTrajectory:
 
     def sample(self, times):
         """``(Q, V, A)`` at an array of times, shapes ``(m, nq)``, ``(m, nv)``, ``(m, nv)``."""
-        times = np.asarray(times, dtype=float).reshape(-1)
+        try:
+            times = np.asarray(times, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise TypeError(f"times must be an array of times (s), got {times!r}") from None
         Q, V, A = np.empty((times.size, self.nq)), np.empty((times.size, self.nv)), None
         A = np.empty((times.size, self.nv))
         for k, t in enumerate(times.tolist()):
@@ -388,6 +456,7 @@ class JointTrajectory:
         tt = _times("t", t)
         m = tt.size
         Q = _configurations("q", q, m, model)
+        _warn_position_limits("q", Q, model)
         pin = pinocchio()
         euclid = _is_euclidean(model, Q[0])
         if kind_ == "cubic":
@@ -474,13 +543,14 @@ class JointTrajectory:
         t0, t1 = _time("t0", t0), _time("t1", t1)
         if not t1 > t0:
             raise ValueError(f"t1 must be greater than t0, got t0 = {t0:g}, t1 = {t1:g}")
+        _check_arity("f", f, 1, "f(t) -> (q, v, a)")
         evaluate = _checked_function(model, f)
         hold = (evaluate(t0)[0], evaluate(t1)[0])
         return cls(model, t0, t1, "function", evaluate, hold)
 
     @classmethod
     def point_to_point(
-        cls, model, q0, q1, duration, profile: str = "quintic", *, t0=0.0, accel_fraction=0.25
+        cls, model, q0, q1, duration, profile: str = "quintic", *, t0=0.0, accel_fraction=None
     ):
         """Rest-to-rest motion from ``q0`` to ``q1`` in ``duration`` s, along the geodesic.
 
@@ -492,8 +562,9 @@ class JointTrajectory:
         * ``"quintic"`` (``"minimum_jerk"``): ``10τ³ − 15τ⁴ + 6τ⁵``, zero v and a at both ends;
         * ``"cubic"``: ``3τ² − 2τ³`` (a jumps at the ends);
         * ``"trapezoidal"``: trapezoidal velocity, accelerating over
-          ``accel_fraction`` of the duration, cruising, decelerating over the
-          same (C¹: a jumps at the corners);
+          ``accel_fraction`` of the duration (default 0.25; only this profile
+          takes it), cruising, decelerating over the same (C¹: a jumps at the
+          corners);
         * ``"sine"`` (cycloidal): ``τ − sin(2πτ)/2π``, zero v and a at both ends.
         """
         model = _model(model)
@@ -504,9 +575,21 @@ class JointTrajectory:
         if not T > 0.0:
             raise ValueError(f"duration must be positive (s), got {T:g}")
         t0 = _time("t0", t0)
-        fa = _time("accel_fraction", accel_fraction)
+        if T < MIN_DURATION or not t0 + T > t0:
+            raise ValueError(
+                f"duration must be at least {MIN_DURATION:g} s (and resolvable at t0 = {t0:g} s), "
+                f"got {T:g}"
+            )
+        if accel_fraction is not None and prof != "trapezoidal":
+            raise ValueError(
+                f"accel_fraction applies to profile='trapezoidal' only; profile={prof!r} "
+                "ignores it: leave it out, or pass profile='trapezoidal'"
+            )
+        fa = 0.25 if accel_fraction is None else _time("accel_fraction", accel_fraction)
         if prof == "trapezoidal" and not 0.0 < fa <= 0.5:
             raise ValueError(f"accel_fraction must be in (0, 0.5], got {fa:g}")
+        _warn_position_limits("q0", Q0, model)
+        _warn_position_limits("q1", Q1, model)
         pin = pinocchio()
         D = pin.difference(model, Q0, Q1)
         s = _profile(prof, fa)
@@ -541,6 +624,7 @@ class JointTrajectory:
         model = _model(model)
         tt = _times("times", times)
         Q = _configurations("qs", qs, tt.size, model)
+        _warn_position_limits("qs", Q, model)
         if not isinstance(stop, (bool, np.bool_)):
             raise TypeError(f"stop must be True or False, got {stop!r}")
         zero = np.zeros((tt.size, model.nv))
@@ -550,7 +634,9 @@ class JointTrajectory:
             )
             traj.v_samples, traj.a_samples = zero, zero
         else:
-            traj = cls.from_samples(model, tt, Q, zero[:2])
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", UserWarning)  # warned about above
+                traj = cls.from_samples(model, tt, Q, zero[:2])
             traj.kind = "waypoints"
         traj.t_samples, traj.q_samples = tt, Q
         return traj
@@ -578,8 +664,14 @@ class JointTrajectory:
             raise ValueError(f"t_end must be positive (s), got {T:g}")
         if not h > 0.0:
             raise ValueError(f"dt must be positive (s), got {h:g}")
+        steps = T / h
+        if not steps <= MAX_STEPS:
+            raise ValueError(
+                f"dt = {h:g} s would take {steps:.3g} steps to reach t_end = {T:g} s (more "
+                f"than {MAX_STEPS:.0e}): choose a larger dt or a shorter t_end"
+            )
         tau = _torque_function(model, torques)
-        n = max(1, math.ceil(T / h - 1e-9))
+        n = max(1, math.ceil(steps - 1e-9))
         h = T / n
         data = model.createData()
         euclid = _is_euclidean(model, q)
@@ -591,8 +683,13 @@ class JointTrajectory:
             np.empty((n + 1, model.nv)),
         )
 
+        warned = [False]
+
         def accel(t, qq, vv):
-            return pin.aba(model, data, qq, vv, tau(t, qq, vv)).copy()
+            u = tau(t, qq, vv)
+            if not warned[0]:
+                warned[0] = _warn_effort_limits(f"torques at t = {t:g} s", u, model)
+            return pin.aba(model, data, qq, vv, u).copy()
 
         def rates(t, qn, x, vv):
             qq = qn + x if euclid else pin.integrate(model, qn, x)
@@ -659,6 +756,29 @@ def _check_chart(model, Q, X) -> None:
             )
 
 
+def _check_arity(name: str, f, n: int, expected: str) -> None:
+    """Raise a TypeError stating ``expected`` when ``f`` cannot be called with ``n`` arguments."""
+    try:
+        sig = inspect.signature(f)
+    except (TypeError, ValueError):
+        return  # a builtin or C function: no signature to check
+    try:
+        sig.bind(*([0.0] * n))
+    except TypeError:
+        raise TypeError(
+            f"{name} must be callable as {expected}; its signature is {name}{sig}"
+        ) from None
+
+
+def _as_numbers(where: str, x) -> np.ndarray:
+    if x is None:
+        raise TypeError(f"{where} returned None; it must return an array of numbers")
+    try:
+        return np.array(x, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise TypeError(f"{where} must be an array of numbers, got {x!r}") from None
+
+
 def _checked_function(model, f):
     nq, nv, name = model.nq, model.nv, model.name
 
@@ -666,7 +786,7 @@ def _checked_function(model, f):
         out = f(t)
         if not isinstance(out, (tuple, list)) or len(out) != 3:
             raise ValueError(f"f({t:g}) must return (q, v, a), got {type(out).__name__}")
-        q, v, a = (np.array(x, dtype=float).reshape(-1) for x in out)
+        q, v, a = (_as_numbers(f"f({t:g}): {lab}", x) for lab, x in zip("qva", out, strict=True))
         for label, x, size, sname in (("q", q, nq, "nq"), ("v", v, nv, "nv"), ("a", a, nv, "nv")):
             if x.size != size:
                 raise ValueError(
@@ -688,14 +808,16 @@ def _torque_function(model, torques):
         except (TypeError, ValueError):
             n_args = 1
         if n_args >= 3:
+            _check_arity("torques", torques, 3, "tau(t) or tau(t, q, v) -> (nv,) torques")
             f = torques
         else:
+            _check_arity("torques", torques, 1, "tau(t) or tau(t, q, v) -> (nv,) torques")
 
             def f(t, q, v):
                 return torques(t)
 
         def tau(t, q, v):
-            x = np.asarray(f(t, q, v), dtype=float).reshape(-1)
+            x = _as_numbers(f"torques({t:g})", f(t, q, v))
             if x.size != nv:
                 raise ValueError(
                     f"torques({t:g}) has {x.size} entries; the model {name!r} has nv = {nv}"
