@@ -27,6 +27,7 @@ import math
 
 import numpy as np
 
+from .._checks import finite
 from ..motion.base import Kinematics, Motion, _orientation
 from ._pin import pinocchio
 from .trajectory import JointTrajectory, _checked_function, _model
@@ -65,8 +66,13 @@ def _placement(pin, value):
             raise TypeError(
                 f"root_placement must be a pinocchio.SE3 or a 4x4 array, got {type(value).__name__}"
             ) from None
-    if M.shape != (4, 4) or not np.all(np.isfinite(M)):
+    if M.shape != (4, 4):
         raise ValueError(f"root_placement must be a 4x4 homogeneous matrix, got shape {M.shape}")
+    if not np.all(np.isfinite(M)):
+        i, j = np.argwhere(~np.isfinite(M))[0]
+        raise ValueError(
+            f"root_placement must be finite; root_placement[{i}, {j}] = {float(M[i, j])!r}"
+        )
     if not np.allclose(M[3], (0.0, 0.0, 0.0, 1.0), rtol=0.0, atol=1e-12):
         raise ValueError(f"root_placement's last row must be (0, 0, 0, 1), got {M[3].tolist()}")
     R = _orientation("root_placement rotation", M[:3, :3])
@@ -148,6 +154,10 @@ class PinocchioMotion(Motion):
     # -- the protocol
 
     def kinematics(self, t: float) -> Kinematics:
+        if type(t) is not float:
+            t = finite("t", t)
+        elif not math.isfinite(t):
+            raise ValueError(f"t must be finite, got {t!r}")
         q, v, a = self._evaluate(t)
         return self._kinematics(q, v, a)
 
@@ -171,7 +181,7 @@ class PinocchioMotion(Motion):
         """``(oMb, v, a)`` at ``t``: the root's placement (``pin.SE3``) and its spatial
         velocity and acceleration in ``b`` (LOCAL ``pin.Motion``; ``a`` is the spatial
         acceleration, whose linear part is ``a_O``, not the classical one)."""
-        q, v, a = self._evaluate(float(t))
+        q, v, a = self._evaluate(finite("t", t))
         model, data = self.model, self.data
         self._fk(model, data, q, v, a)
         oMb = self._ufp(model, data, self.frame_id) * self.fMb
@@ -196,12 +206,15 @@ class PinocchioMotion(Motion):
 
     def placement(self, t: float) -> np.ndarray:
         """``oMb = oMf · fMb`` at ``t`` as a (4, 4) array."""
-        q = self._evaluate(float(t))[0]
+        q = self._evaluate(finite("t", t))[0]
         self._fk(self.model, self.data, q)
         return (self._ufp(self.model, self.data, self.frame_id) * self.fMb).homogeneous
 
     def placements(self, times) -> np.ndarray:
-        times = np.asarray(times, dtype=float).reshape(-1)
+        try:
+            times = np.asarray(times, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise ValueError(f"times must be an array of times (s), got {times!r}") from None
         out = np.empty((times.size, 4, 4))
         for k, t in enumerate(times.tolist()):
             out[k] = self.placement(t)
