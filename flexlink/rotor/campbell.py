@@ -25,6 +25,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import NamedTuple
@@ -170,7 +171,7 @@ class CampbellDiagram:
     # ------------------------------------------------------------------ files
     def to_csv(self, path) -> Path:
         """One row per speed: rad/s, rpm, then each mode's Hz and growth rate (1/s)."""
-        path = Path(path)
+        path = output_path(path)
         header = ["speed_rad_s", "speed_rpm"]
         header += [f"{label} [Hz]" for label in self.labels]
         header += [f"{label} growth [1/s]" for label in self.labels]
@@ -184,7 +185,7 @@ class CampbellDiagram:
 
     def to_json(self, path) -> Path:
         """Everything, shapes included, losslessly (``repr`` floats); see :meth:`from_json`."""
-        path = Path(path)
+        path = output_path(path)
         data = {
             "format": JSON_FORMAT,
             "speeds": self.speeds.tolist(),
@@ -203,6 +204,9 @@ class CampbellDiagram:
     def from_json(cls, path) -> CampbellDiagram:
         """Read a file of :meth:`to_json`; a foreign or damaged file raises ``ValueError``."""
         path = Path(path)
+        if not path.is_file():
+            what = "is a directory" if path.is_dir() else "does not exist"
+            raise ValueError(f"Campbell diagram file {str(path)!r} {what}")
         try:
             data = json.loads(path.read_text())
             if data.get("format") != JSON_FORMAT:
@@ -240,6 +244,8 @@ class CampbellDiagram:
         Draws on ``ax`` (a matplotlib Axes) or on a new figure; with ``path`` the
         figure is saved there. Returns the Axes. matplotlib is imported here only.
         """
+        if path is not None:
+            path = output_path(path)  # before drawing: a missing directory costs nothing
         P = _per_rev(per_rev)
         if ax is None:
             from matplotlib.figure import Figure
@@ -272,6 +278,22 @@ class CampbellDiagram:
         if path is not None:
             fig.savefig(path, dpi=120)
         return ax
+
+
+def output_path(path) -> Path:
+    """``path`` as a Path to write, whose directory exists, else a ``ValueError`` naming it."""
+    if not isinstance(path, (str, os.PathLike)) or str(path) == "":
+        raise ValueError(f"the output path must be a file name (str or Path), got {path!r}")
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"cannot write to {str(path)!r}: it is a directory")
+    parent = path.parent
+    if not parent.is_dir():
+        raise ValueError(
+            f"cannot write to {str(path)!r}: the directory {str(parent)!r} does not exist "
+            "(create it first)"
+        )
+    return path
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:

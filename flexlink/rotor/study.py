@@ -27,10 +27,13 @@ from ..io.bmodes import read_bmodes_study
 from ..io.study_file import StudySpec, read_toml_study, study_from_dict
 from ..motion import SpinUp
 from ..state import SupportState
-from .campbell import PER_REV, campbell
+from .campbell import PER_REV, campbell, output_path
 from .elastodyn import ELASTODYN_MODES, fit_mode_shape, write_block
 
 RPM = math.pi / 30.0
+
+#: Most elements a study may be refined into (`refine` × the file's elements).
+MAX_ELEMENTS = 20_000
 
 
 def load_study(path, *, refine: int = 1, drop_unsupported: bool = False) -> Study:
@@ -50,11 +53,20 @@ def load_study(path, *, refine: int = 1, drop_unsupported: bool = False) -> Stud
     """
     path = Path(path)
     if not path.is_file():
-        raise ValueError(f"study file {str(path)!r} does not exist")
-    if path.suffix.lower() == ".bmi":
-        spec = read_bmodes_study(path)
-    else:
-        spec = read_toml_study(path)
+        what = "is a directory" if path.is_dir() else "does not exist"
+        raise ValueError(f"study file {str(path)!r} {what}")
+    suffix = path.suffix.lower()
+    if suffix not in (".toml", ".bmi"):
+        raise ValueError(
+            f"study file {str(path)!r}: expected a .toml study or a .bmi BModes deck, "
+            f"got a {suffix or 'suffix-less'} file"
+        )
+    try:
+        spec = read_bmodes_study(path) if suffix == ".bmi" else read_toml_study(path)
+    except UnicodeDecodeError:
+        raise ValueError(
+            f"study file {str(path)!r} is not text: expected a .toml study or a .bmi BModes deck"
+        ) from None
     return Study(spec, refine=refine, drop_unsupported=drop_unsupported)
 
 
@@ -81,6 +93,13 @@ class Study:
         if drop_unsupported:
             table, self.dropped, pitch = _drop(table, pitch=pitch)
         self.table = table
+        n_file = len(spec.nodes) - 1
+        n_el = n_file * refine if isinstance(refine, int) else 0
+        if n_el > MAX_ELEMENTS:
+            raise ValueError(
+                f"refine = {refine} would split the {n_file} elements into {n_el}, "
+                f"more than {MAX_ELEMENTS}: choose refine <= {MAX_ELEMENTS // n_file}"
+            )
         nodes = element_nodes(spec.nodes, refine)
         self.beam = table_to_beam(
             table,
@@ -217,6 +236,7 @@ class Study:
         """Write the ``BldFl1Sh(2)`` … ``BldEdgSh(6)`` lines of an ElastoDyn blade file."""
         rpm = self.modes_rpm if rpm is None else rpm
         src = self.spec.source.name if self.spec.source else "study"
+        path = output_path(path)
         return write_block(
             path, self.elastodyn_modes(rpm), header=f"flexlink: {src}, modes at {rpm:g} rpm"
         )
@@ -287,7 +307,7 @@ def modes_record(modes, rpm: float) -> dict:
 
 
 def write_modes_json(path, modes, rpm: float) -> Path:
-    path = Path(path)
+    path = output_path(path)
     path.write_text(json.dumps(modes_record(modes, rpm), indent=2) + "\n")
     return path
 

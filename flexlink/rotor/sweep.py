@@ -14,6 +14,7 @@ import concurrent.futures as cf
 import itertools
 import math
 import os
+import pickle
 import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -28,6 +29,10 @@ class SweepError(RuntimeError):
         super().__init__(message)
         self.params = params
         self.partial = partial
+
+
+#: Most points a sweep takes (its grid is built in memory first).
+MAX_POINTS = 1_000_000
 
 
 def _points(grid) -> list[dict]:
@@ -49,10 +54,19 @@ def _points(grid) -> list[dict]:
             if not values:
                 raise ValueError(f"grid[{name!r}] is empty: the grid has no points")
             axes.append(values)
+        total = math.prod(len(a) for a in axes)
+        if total > MAX_POINTS:
+            sizes = " × ".join(f"{len(a)} {n!r}" for n, a in zip(names, axes, strict=True))
+            raise ValueError(
+                f"grid has {total:.3g} points ({sizes}), more than {MAX_POINTS:.0e}: "
+                "use fewer values, or split the sweep"
+            )
         return [dict(zip(names, combo, strict=True)) for combo in itertools.product(*axes)]
     if isinstance(grid, (list, tuple)):
         if not grid:
             raise ValueError("grid is an empty list: the sweep has no points")
+        if len(grid) > MAX_POINTS:
+            raise ValueError(f"grid lists {len(grid)} points, more than {MAX_POINTS:.0e}")
         out = []
         for i, point in enumerate(grid):
             if not isinstance(point, Mapping):
@@ -122,6 +136,19 @@ def _table(points: list[dict], rows: list, errors: list):
     return pd.DataFrame(columns)
 
 
+def _check_picklable(function) -> None:
+    """A worker process gets ``function`` pickled: refuse one that cannot be, before any work."""
+    try:
+        pickle.dumps(function)
+    except Exception as exc:  # noqa: BLE001 - PicklingError, AttributeError, TypeError, ...
+        name = getattr(function, "__qualname__", type(function).__name__)
+        raise ValueError(
+            f"function {name!r} cannot be sent to worker processes ({type(exc).__name__}: "
+            f"{exc}): define it at module level (not a lambda or a nested function), or pass "
+            "executor='serial'"
+        ) from None
+
+
 def _resolve(executor):
     """``(submit, owned_executor, is_dask)`` for the ``executor`` argument."""
     if executor is None:
@@ -186,6 +213,8 @@ def sweep(
     if errors not in ("raise", "collect"):
         raise ValueError(f"errors must be 'raise' or 'collect', got {errors!r}")
     points = _points(grid)
+    if executor is None or isinstance(executor, cf.ProcessPoolExecutor):
+        _check_picklable(function)
     m = len(points)
     rows: list = [None] * m
     errs: list = [None] * m
