@@ -22,18 +22,57 @@ import sys
 COMMANDS: dict = {}
 
 
+class _BadInputError(ValueError):
+    """Bad input found before any work (exit 2): an incomplete result file, an unwritable output."""
+
+
 def _load_result(path):
-    """A Response file, or a robot result file (``RobotResult.save``)."""
+    """A Response file, or a robot result file (``RobotResult.save``); ValueError if damaged."""
     from .transient import storage
     from .transient.response import Response
 
     with storage.Reader(path) as f:
         kind = f.meta.get("kind")
-    if kind == "flexlink.RobotResult/1":
-        from .engine.simulate import RobotResult
+    try:
+        if kind == "flexlink.RobotResult/1":
+            from .engine.simulate import RobotResult
 
-        return RobotResult.load(path)
-    return Response.load(path)
+            return RobotResult.load(path)
+        return Response.load(path)
+    except (KeyError, IndexError, TypeError, AttributeError) as err:
+        # a file whose metadata lacks an entry (e.g. a robot result without its links)
+        raise _BadInputError(
+            f"{str(path)!r} is not a complete flexlink result file "
+            f"({type(err).__name__}: {err}); write it again with Response.save or "
+            "RobotResult.save"
+        ) from None
+
+
+def _output(path, option: str) -> None:
+    """Check before any work that ``option``'s file can be written: its directory exists."""
+    if path is None:
+        return
+    from .rotor.campbell import output_path
+
+    try:
+        output_path(path)
+    except ValueError as err:
+        raise _BadInputError(f"{option}: {err}") from None
+
+
+def _install_sigterm(cleanup):
+    """SIGTERM runs ``cleanup`` and exits 143; returns a function restoring the old handler."""
+    import signal
+
+    def handler(signum, frame):
+        cleanup()
+        raise SystemExit(128 + signum)
+
+    try:
+        old = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread (main() called from a thread): no handler
+        return lambda: None
+    return lambda: signal.signal(signal.SIGTERM, old)
 
 
 def command(name: str, help: str, add_arguments):
@@ -100,14 +139,21 @@ def _view(args) -> int:
     from .viewer import ViewerError, export_html
     from .viewer.viewer import Viewer
 
-    resp = _load_result(args.file)
+    try:
+        if args.html is not None:
+            _output(args.html, "--html")
+        resp = _load_result(args.file)  # a damaged file: main()'s one line, exit 1
+    except _BadInputError as err:
+        print(f"flexlink view: {err}", file=sys.stderr)
+        return 2
     opts = dict(scale=args.scale, color_by=args.color_by, section=args.radius)
     try:
-        if args.html:
+        if args.html is not None:
             path = export_html(resp, args.html, speed=args.speed, fps=args.fps, **opts)
             print(f"wrote {path}")
             return 0
         viewer = Viewer(open=args.open)
+        restore = _install_sigterm(viewer.close)
         try:
             viewer.show(resp, speed=args.speed, fps=args.fps, **opts)
             print("playing; Ctrl-C to stop")
@@ -121,7 +167,8 @@ def _view(args) -> int:
             return 0
         finally:
             viewer.close()
-    except ViewerError as err:
+            restore()
+    except (ViewerError, ValueError) as err:
         print(f"flexlink view: {err}", file=sys.stderr)
         return 2
 
@@ -160,6 +207,8 @@ def _load(args):
 
     if args.refine < 1:
         raise ValueError(f"--refine must be >= 1, got {args.refine}")
+    for option in ("json", "csv", "plot", "elastodyn", "out"):
+        _output(getattr(args, option, None), f"--{option}")
     study = load_study(args.file, refine=args.refine, drop_unsupported=args.drop_unsupported)
     if study.dropped:
         print(f"note: left out {', '.join(study.dropped)} (--drop-unsupported)", file=sys.stderr)
@@ -332,6 +381,7 @@ def _sweep(args) -> int:
     from .rotor.study import override, study_point
     from .rotor.sweep import sweep
 
+    _output(args.out, "--out")
     path = Path(args.file)
     if path.suffix.lower() == ".bmi":
         raise ValueError("sweep reads TOML studies (convert the deck, or use campbell)")

@@ -5,10 +5,23 @@ inside numpy, LAPACK or Pinocchio, never a silently wrong answer): the error's
 type and the words of its message are the oracle.
 """
 
+import io
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+import zipfile
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 import flexlink as fl
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _model(n=4):
@@ -135,3 +148,156 @@ def test_pinocchio_motion_refuses_bad_times_and_placements(arm):
     np.testing.assert_allclose(pm.kinematics(np.float64(0.5)), pm.kinematics(0.5))
     with pytest.raises(ValueError, match="root_placement must be finite"):
         fl.PinocchioMotion(arm, "forearm", tr, root_placement=np.full((4, 4), np.nan))
+
+
+# ---------------------------------------------------------------- campbell / sweep
+def _point(x, y=0):
+    return {"s": x + y}
+
+
+def test_campbell_files_and_sweep_sizes_are_checked_first(tmp_path):
+    cd = fl.campbell(_model(), [0.0, 5.0, 10.0], n=2)
+    missing = tmp_path / "nodir"
+    for write, name in ((cd.to_csv, "x.csv"), (cd.to_json, "x.json"), (cd.plot, "x.png")):
+        with pytest.raises(ValueError, match=r"nodir' does not exist"):
+            write(missing / name)
+    with pytest.raises(ValueError, match="it is a directory"):
+        cd.to_csv(tmp_path)
+    with pytest.raises(ValueError, match=r"none.json' does not exist"):
+        fl.CampbellDiagram.from_json(tmp_path / "none.json")
+    with pytest.raises(ValueError, match=r"grid has 1e\+08 points .*10000 'x' × 10000 'y'"):
+        fl.sweep(_point, {"x": range(10**4), "y": range(10**4)}, executor="serial")
+    with pytest.raises(ValueError, match="cannot be sent to worker processes.*executor='serial'"):
+        fl.sweep(lambda x: x, {"x": [1, 2]})
+    assert list(fl.sweep(lambda x: x, {"x": [1, 2]}, executor="serial")["value"]) == [1, 2]
+
+
+# ---------------------------------------------------------------- command line
+STUDY = """\
+[blade]
+length_m = 8.0
+n_elements = 8
+[blade.stations]
+span_fraction = [0.0, 1.0]
+mass_kg_per_m = [30.0, 10.0]
+EI_flap_Nm2 = [4e5, 5e4]
+EI_edge_Nm2 = [1.5e6, 2e5]
+EA_N = [4e8, 2e8]
+"""
+
+
+def _cli(capsys, *args):
+    from flexlink.cli import main
+
+    code = main([str(a) for a in args])
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    return code, err
+
+
+def test_cli_bad_input_is_one_line_and_exit_2(tmp_path, capsys, spin):
+    study = tmp_path / "s.toml"
+    study.write_text(STUDY)
+    missing = tmp_path / "nodir"
+    resp = spin.save(tmp_path / "r.npz")
+    cases = [
+        (("modes", resp), "expected a .toml study or a .bmi"),
+        (("modes", study, "--refine", 1000000), r"refine = 1000000 .* more than 20000"),
+        (("modes", study, "--json", missing / "m.json"), "--json: .*does not exist"),
+        (("campbell", study, "--csv", missing / "c.csv"), "--csv: .*does not exist"),
+        (("campbell", study, "--plot", missing / "c.png"), "--plot: .*does not exist"),
+        (("view", resp, "--html", tmp_path), "--html: .*is a directory"),
+        (("view", resp, "--html", ""), "--html: "),
+    ]
+    if _has("meshcat"):
+        cases.append((("view", resp, "--scale", 1e300, "--html", tmp_path / "v.html"), "scale"))
+    for args, words in cases:
+        code, err = _cli(capsys, *args)
+        assert code == 2, (args, err)
+        assert len(err.strip().splitlines()) == 1, err
+        assert re.search(words, err), (words, err)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.npz", "s.toml"]
+
+
+def test_cli_view_of_a_result_without_its_links(tmp_path, capsys):
+    pytest.importorskip("pinocchio")
+    robot = fl.robots.load("planar_two_link")
+    traj = fl.JointTrajectory.point_to_point(robot.model, [0, 0], [0.1, 0.1], 0.02)
+    path = fl.simulate_robot(robot, traj, 0.02, 1e-3).save(tmp_path / "r.npz")
+    broken = tmp_path / "broken.npz"
+    with zipfile.ZipFile(path) as zi, zipfile.ZipFile(broken, "w") as zo:
+        for item in zi.infolist():
+            data = zi.read(item.filename)
+            if item.filename == "meta.npy":
+                meta = json.loads(str(np.load(io.BytesIO(data))))
+                meta.pop("links")
+                buf = io.BytesIO()
+                np.save(buf, np.array(json.dumps(meta)))
+                data = buf.getvalue()
+            zo.writestr(item.filename, data)
+    code, err = _cli(capsys, "view", broken, "--html", tmp_path / "v.html")
+    assert code == 2 and "'links'" in err and "broken.npz" in err
+
+
+def test_cli_view_sigterm_stops_the_server(tmp_path, spin):
+    pytest.importorskip("meshcat")
+    resp = spin.save(tmp_path / "r.npz")
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "flexlink", "view", str(resp)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+    )  # fmt: skip
+    try:
+        for line in proc.stdout:
+            if "serving" in line:
+                break
+        kids = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True)
+        servers = [int(k) for k in kids.stdout.split()]
+        assert servers, "the viewer started no server"
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=20) == 143
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and any(_running(pid) for pid in servers):
+        time.sleep(0.1)
+    assert not any(_running(pid) for pid in servers)
+
+
+def test_viewer_server_exits_when_its_parent_dies(tmp_path):
+    pytest.importorskip("meshcat")
+    # a parent that starts a server, prints its pid and is then killed with SIGKILL
+    code = (
+        "from flexlink.viewer._meshcat import start_server\n"
+        "import time\n"
+        "proc, _, _ = start_server()\n"
+        "print(proc.pid, flush=True)\n"
+        "time.sleep(60)\n"
+    )
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    parent = subprocess.Popen(
+        [sys.executable, "-c", code], stdout=subprocess.PIPE, text=True, env=env
+    )
+    server = int(parent.stdout.readline())
+    parent.kill()
+    parent.wait()
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and _running(server):
+        time.sleep(0.1)
+    assert not _running(server)
+
+
+def _has(module: str) -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec(module) is not None
+
+
+def _running(pid: int) -> bool:
+    """True while ``pid`` runs (a zombie left to an init that does not reap is not running)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False

@@ -49,6 +49,7 @@ def start_server(timeout: float = 20.0):
     meshcat()
     args = [sys.executable, "-u", "-m", "flexlink.viewer._server"]
     env = dict(os.environ)
+    env["FLEXLINK_VIEWER_PARENT"] = str(os.getpid())  # the server exits when we are gone
     here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     env["PYTHONPATH"] = here + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
     try:

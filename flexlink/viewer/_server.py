@@ -8,7 +8,34 @@ Prints ``zmq_url=...`` and ``web_url=...`` as meshcat's does.
 from __future__ import annotations
 
 import functools
+import os
 import sys
+import threading
+import time
+
+#: The environment variable holding the pid of the process that started the server.
+PARENT_ENV = "FLEXLINK_VIEWER_PARENT"
+
+
+def _exit_with_parent(period: float = 0.5) -> None:
+    """Exit when the process that started the server is gone (killed, even by SIGKILL).
+
+    The server runs in its own session (a Ctrl-C in the terminal is the parent's to
+    handle), so nothing else stops it: a daemon thread watches ``os.getppid()``,
+    which changes when the parent dies and the server is re-parented.
+    """
+    parent = os.environ.get(PARENT_ENV)
+    if not parent or not parent.isdigit():
+        return
+    parent = int(parent)
+
+    def watch():
+        while True:
+            if os.getppid() != parent:
+                os._exit(0)
+            time.sleep(period)
+
+    threading.Thread(target=watch, daemon=True, name="flexlink-parent-watch").start()
 
 
 def main(argv=None) -> None:
@@ -23,6 +50,7 @@ def main(argv=None) -> None:
             app.listen = functools.partial(app.listen, address=host)
             return app
 
+    _exit_with_parent()
     bridge = LoopbackBridge(host=host)
     print(f"zmq_url={bridge.zmq_url}")
     print(f"web_url={bridge.web_url}")
