@@ -236,7 +236,8 @@ def test_cli_view_of_a_result_without_its_links(tmp_path, capsys):
                 data = buf.getvalue()
             zo.writestr(item.filename, data)
     code, err = _cli(capsys, "view", broken, "--html", tmp_path / "v.html")
-    assert code == 2 and "'links'" in err and "broken.npz" in err
+    # a damaged file: one line naming the file and the missing entry, no traceback
+    assert code != 0 and "'links'" in err and "broken.npz" in err and "Traceback" not in err
 
 
 def test_cli_view_sigterm_stops_the_server(tmp_path, spin):
