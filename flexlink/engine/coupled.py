@@ -34,13 +34,18 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import blas, lapack
 
 from .. import _checks
 from .._threads import single_thread
 from ..fe import banded as bd
-from ..fe.model import gyro_map, load_map, motion_scalars, stiffness_map
+from ..fe.model import gyro_map, load_map, stiffness_map
 from ..transient.response import Response, SimulationError
 from ._pin import pinocchio
+
+_dgbmv = blas.dgbmv
+_dgbtrf, _dgbtrs = lapack.dgbtrf, lapack.dgbtrs
+_dgetrf, _dgetrs = lapack.dgetrf, lapack.dgetrs
 
 
 @dataclass
@@ -77,110 +82,356 @@ class RobotState:
 
 
 class _Link:
-    """One flexible link's data for the coupled step: bands, maps, root rows, the motion."""
+    """One flexible link's constant data for the coupled step, all precomputed.
+
+    The components that ever enter ``K``, ``C`` or the root blocks (the mass
+    always first) are stacked with the root blocks beside the bands, ``CB``, so
+    that one product ``coef @ CB`` gives a band and its root block together; a
+    component whose map rows or whose band are zero is left out (the tip body's,
+    without a tip body), as the core kernel's fold does.
+    """
 
     def __init__(self, robot, link, model, motion) -> None:
         pin = pinocchio()
         self.name, self.link, self.model, self.motion = link.name, link, model, motion
+        self.length = float(link.length)
         n = model.n_dof
-        self.n = n
-        on = 1.0 if model.motion_induced_stiffness else 0.0
-        self.Kmap, self.Gmap, self.Lmap = stiffness_map(on), gyro_map(), load_map()
         comps = model.components
-        self.comps = comps.reshape(comps.shape[0], -1)
-        self.ldab = comps.shape[-1]
-        self.loads = model.load_stack
-        # ∂(C ḋ + K d − F)/∂q_k for every motion scalar: bands and load columns
-        self.Kq = np.tensordot(self.Kmap.T, comps, axes=(1, 0))  # (16, n, ldab) on d
-        self.Cq = np.tensordot(self.Gmap.T, comps, axes=(1, 0))  # (16, n, ldab) on ḋ
-        self.Fq = self.Lmap.T @ self.loads  # (16, n)
-        # root rows: R = M_r a₁ + C_r ḋ₁ + K_r d₁ − F_r, w = T R
+        nc, _, ld = comps.shape
         p = model.dofs.per_node
-        self.node1 = np.array(model.dofs.node_indices(1))
-        self.BK = model.root_blocks.reshape(model.root_blocks.shape[0], p * p)
-        self.p = p
-        self.root_loads = model.root_loads
-        self.BKq = (self.Kmap.T @ self.BK).reshape(16, p, p)
-        self.BCq = (self.Gmap.T @ self.BK).reshape(16, p, p)
-        self.RLq = self.Lmap.T @ self.root_loads  # (16, p)
+        self.n, self.ldab, self.kl, self.nl, self.p = n, ld, (ld - 1) // 3, n * ld, p
+        self.small = n < ld  # the BLAS band wrapper needs n >= 3 kl + 1
+        on = 1.0 if model.motion_induced_stiffness else 0.0
+        Kmap, Gmap, Lmap = stiffness_map(on), gyro_map(), load_map()
+        both = np.concatenate([comps.reshape(nc, -1), model.root_blocks.reshape(nc, p * p)], 1)
+        used = np.any(both != 0.0, axis=1) & np.any((Kmap != 0.0) | (Gmap != 0.0), axis=1)
+        used[0] = True  # the mass (its map rows are zero: it enters S with weight 1)
+        rows = np.flatnonzero(used)
+        self.r = rows.size
+        self.CB = np.ascontiguousarray(both[rows])  # (r, n ldab + p²)
+        # q16 -> [K's coefficients (r), C's (r), F's (15)] in one product
+        self.MAP = np.ascontiguousarray(np.concatenate([Kmap[rows], Gmap[rows], Lmap]))
+        self.LR = np.ascontiguousarray(np.concatenate([model.load_stack, model.root_loads], 1))
+        self.mass_T = model.mass_band.T
+        nodes = np.array(model.dofs.node_indices(1))
+        contiguous = np.array_equal(nodes, np.arange(nodes[0], nodes[0] + nodes.size))
+        self.node1 = slice(int(nodes[0]), int(nodes[-1]) + 1) if contiguous else nodes
+        # root rows: R = M_r a₁ + C_r ḋ₁ + K_r d₁ − F_r, w = T R
         s, v, rv, w, rw = (model.dofs.local(nm) for nm in model.dofs.names[:5])
         T = np.zeros((6, p))
         T[0, s] = T[1, v] = T[2, w] = -1.0  # force = −(R_s, R_v, R_w)
         T[4, rw] = 1.0  # moment_y = R_θw  (θ_w = w′ is minus a rotation about y)
         T[5, rv] = -1.0  # moment_z = −R_θv
         self.T = T
-        # the frame Jacobian of b: J_b = Ad(bMf) J_f (LOCAL)
-        self.frame_id = robot.model.getFrameId(link.frame)
+        self.TMr = T @ model.root_blocks[0].reshape(p, p)
+        # b in the parent joint j: twist_b = X twist_j, f_j = Xᵀ w_b, R_b = R_j jRb
+        self.frame_id = fid = robot.model.getFrameId(link.frame)
         fMb = pin.SE3(link.root_placement[:3, :3].copy(), link.root_placement[:3, 3].copy())
-        self.Ad_bf = fMb.inverse().action
-        self.jMb = robot.model.frames[self.frame_id].placement * fMb
-        self.joint = int(robot.model.frames[self.frame_id].parentJoint)
+        jMb = robot.model.frames[fid].placement * fMb
+        self.X = np.array(jMb.inverse().action)
+        self.XT = self.X.T.copy()
+        self.Rjb = np.array(jMb.rotation)
+        self.identity = bool(np.array_equal(self.X, np.eye(6)))
+        self.joint = int(robot.model.frames[fid].parentJoint)
 
-    def bands(self, q16):
-        qv = np.asarray(q16)
-        K = (self.Kmap @ qv) @ self.comps
-        C = (self.Gmap @ qv) @ self.comps
-        F = (self.Lmap @ qv) @ self.loads
-        shape = (self.n, self.ldab)
-        return K.reshape(shape), C.reshape(shape), F
-
-    def wrench(self, q16, d, dd, ddd):
-        qv = np.asarray(q16)
-        p = self.p
-        Kr = ((self.Kmap @ qv) @ self.BK).reshape(p, p)
-        Cr = ((self.Gmap @ qv) @ self.BK).reshape(p, p)
-        Mr = self.BK[0].reshape(p, p)
-        n1 = self.node1
-        R = Mr @ ddd[n1] + Cr @ dd[n1] + Kr @ d[n1] - (self.Lmap @ qv) @ self.root_loads
-        return self.T @ R, Mr, Cr, Kr
-
-    def dwrench_dq(self, d, dd):
-        """``∂w/∂q`` (6 × 16) for the motion scalars ``q`` at ``(d, ḋ)``."""
-        n1 = self.node1
-        dR = (np.einsum("kij,j->ki", self.BKq, d[n1]) + np.einsum("kij,j->ki", self.BCq, dd[n1])
-              - self.RLq)  # fmt: skip
-        return self.T @ dR.T
-
-    def dresidual_dvdot(self, d, dd, dq):
-        """``∂(beam residual)/∂v̇`` (n × nv) = ``∂R_b/∂q · ∂q/∂v̇`` at ``(d, ḋ)``."""
-        nv = dq.shape[1]
-        shape = self.Kq.shape
-        Kc = (dq.T @ self.Kq.reshape(16, -1)).reshape((nv,) + shape[1:])
-        Cc = (dq.T @ self.Cq.reshape(16, -1)).reshape((nv,) + shape[1:])
-        return (_batched_matvec(Kc, d) + _batched_matvec(Cc, dd) - dq.T @ self.Fq).T
+    def gbmv(self, band_T, x, y):
+        """``y + A x`` for a band given as its LAPACK layout ``(ldab, n)`` (``y`` is consumed)."""
+        if self.small:
+            return y + bd.matvec(band_T.T, x)
+        n, kl = self.n, self.kl
+        return _dgbmv(n, n, kl, 2 * kl, 1.0, band_T, x, beta=1.0, y=y, overwrite_y=1)
 
 
-def _batched_matvec(bands: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """``A_k x`` for stacked bands ``(m, n, 3 kl + 1)``, shape ``(m, n)``."""
-    m, n, ld = bands.shape
-    kl = (ld - 1) // 3
-    out = np.zeros((m, n))
-    for off in range(-kl, kl + 1):  # off = i − j: A[i, j] = band[j, 2 kl + off]
-        lo, hi = max(0, off), min(n, n + off)
-        out[:, lo:hi] += bands[:, lo - off : hi - off, 2 * kl + off] * x[lo - off : hi - off]
-    return out
+def _skew(a) -> np.ndarray:
+    x, y, z = a
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
-def _dq_dvdot(kin, Jb: np.ndarray, cv: float) -> np.ndarray:
-    """``∂q/∂v̇`` (16 × nv): the motion scalars' change with the robot's accelerations.
+class _Stepper:
+    """The coupled residual, its Jacobian and the Newton iterations of one step.
 
-    ``α = J_ω v̇ + …`` and ``Ā_O = J_v v̇ + … + ω × V_O`` directly; ``ω`` and ``V_O``
-    through ``v_{n+1}`` (``∂v/∂v̇ = cv``), and the products ``ωᵢωⱼ`` and ``ω × V_O``
-    from those (``J̇ v``'s change is left out: it is of the order of ``cv`` times
-    the velocity's own small share).
+    Everything per link is precomputed (:class:`_Link`); two ``pin.Data`` are
+    reused: one for the kinematics (and their derivatives), one for ``rnea``
+    (and its derivatives) with the links' root wrenches as external forces
+    kept in one ``StdVec_Force`` updated in place.
+
+    The Jacobian (the residual's true derivative, its beam blocks factorised and
+    eliminated by a Schur complement) is kept from step to step while the
+    iterations contract fast with it, and rebuilt when they slow down (or the
+    step size changes): a simplified Newton method (Hairer and Wanner, IV.8).
     """
-    V, w = np.asarray(kin[0]), np.asarray(kin[1])
-    Jv, Jw = Jb[:3], Jb[3:]
-    dw, dV = cv * Jw, cv * Jv
-    out = np.zeros((16, Jb.shape[1]))
-    out[1:4] = dw
-    out[4:7] = Jw
-    out[7], out[8], out[9] = 2 * w[0] * dw[0], 2 * w[1] * dw[1], 2 * w[2] * dw[2]
-    out[10] = w[0] * dw[1] + w[1] * dw[0]
-    out[11] = w[0] * dw[2] + w[2] * dw[0]
-    out[12] = w[1] * dw[2] + w[2] * dw[1]
-    out[13:16] = Jv + np.cross(dw.T, V).T + np.cross(w, dV.T).T
-    return out
+
+    def __init__(self, robot, links, free_idx, pres_idx, tol, max_it) -> None:
+        pin = pinocchio()
+        self.pin = pin
+        self.model = model = robot.model
+        self.nv = model.nv
+        self.dk, self.dr = model.createData(), model.createData()
+        self.fext = pin.StdVec_Force()
+        for _ in range(model.njoints):
+            self.fext.append(pin.Force.Zero())
+        self.links = links
+        self.joints = sorted({L.joint for L in links})
+        self.shared = len(self.joints) < len(links)  # links sharing a parent joint
+        self.fsum = {j: np.zeros(6) for j in self.joints}
+        self.g_o = np.array(model.gravity.linear)
+        self.free, self.pres = free_idx, pres_idx
+        self.nF = free_idx.size
+        self.all_free = self.nF == model.nv
+        self.tol, self.max_it = tol, max_it
+        self.upper = np.triu(np.ones((model.nv, model.nv), dtype=bool))
+        self.FF = np.ix_(free_idx, free_idx)
+        self.key = None  # (cd, cv) of the Jacobian held, None: none
+        self.refresh = True
+        self.iterations = self.jacobians = 0
+
+    # -- the residual
+
+    def _kinematics(self, L):
+        """``(kin, q16)`` of link ``L`` from the kinematics data (forward kinematics done)."""
+        dk, j = self.dk, L.joint
+        vj, aj = dk.v[j].vector, dk.a[j].vector
+        if not L.identity:
+            vj, aj = L.X @ vj, L.X @ aj
+        vx, vy, vz, wx, wy, wz = vj.tolist()
+        ax, ay, az, alx, aly, alz = aj.tolist()
+        gx, gy, gz = (self.g_o @ dk.oMi[j].rotation @ L.Rjb).tolist()  # (R_j jRb)ᵀ g
+        Ax, Ay, Az = ax + wy * vz - wz * vy, ay + wz * vx - wx * vz, az + wx * vy - wy * vx
+        kin = ((vx, vy, vz), (wx, wy, wz), (Ax, Ay, Az), (alx, aly, alz), (gx, gy, gz))
+        q16 = np.array([1.0, wx, wy, wz, alx, aly, alz, wx * wx, wy * wy, wz * wz, wx * wy,
+                        wx * wz, wy * wz, Ax - gx, Ay - gy, Az - gz])  # fmt: skip
+        return kin, q16
+
+    def residual(self, q, v, vdot, ds, dds, ddds):
+        """``(τ_need, kins, R_b, coefficients)`` at one iterate: the torque the robot needs
+        for ``v̇`` with the links' root wrenches (its residual is ``τ_need − τ``), each
+        link's kinematics, beam residual ``M d̈ + C ḋ + K d − F`` and motion coefficients."""
+        pin = self.pin
+        pin.forwardKinematics(self.model, self.dk, q, v, vdot)
+        if self.shared:
+            for f in self.fsum.values():
+                f[:] = 0.0
+        kins, R_bs, cfs = [], [], []
+        for L in self.links:
+            kin, q16 = self._kinematics(L)
+            r, n, nl, n1, p = L.r, L.n, L.nl, L.node1, L.p
+            cf = L.MAP @ q16
+            d, dd, ddd = ds[L.name], dds[L.name], ddds[L.name]
+            bands = cf[: 2 * r].reshape(2, r) @ L.CB  # K and C, and their root blocks
+            FF = cf[2 * r :] @ L.LR
+            shape = (n, L.ldab)
+            R_b = L.gbmv(L.mass_T, ddd, -FF[:n])
+            R_b = L.gbmv(bands[1, :nl].reshape(shape).T, dd, R_b)
+            R_b = L.gbmv(bands[0, :nl].reshape(shape).T, d, R_b)
+            Kr, Cr = bands[0, nl:].reshape(p, p), bands[1, nl:].reshape(p, p)
+            w = L.TMr @ ddd[n1] + L.T @ (Cr @ dd[n1] + Kr @ d[n1] - FF[n:])
+            f = w if L.identity else L.XT @ w  # on the parent joint, in its frame
+            if self.shared:
+                self.fsum[L.joint] += f
+            else:
+                self.fext[L.joint].vector = f
+            kins.append(kin)
+            R_bs.append(R_b)
+            cfs.append(cf)
+        if self.shared:
+            for j, f in self.fsum.items():
+                self.fext[j].vector = f
+        tau_need = np.array(pin.rnea(self.model, self.dr, q, v, vdot, self.fext))
+        return tau_need, kins, R_bs, cfs
+
+    # -- the Jacobian
+
+    def _dkin(self, L, kin, cd, cv):
+        """``∂kin/∂v̇`` (15 × nv: rows V_O, ω, Ā_O, α, g), ``∂q16/∂v̇`` (16 × nv) and ``J_b``.
+
+        ``q = q* ⊕ cd Δv̇``, ``v = v* + cv Δv̇``: the twist and the spatial
+        acceleration of b change through ``∂(v, a)/∂(q, v, v̇)`` (Pinocchio's
+        kinematic derivatives), ``Ā_O = a_O + ω × V_O`` by the product rule, and
+        gravity in b as b turns, ``δg = g × δθ`` with ``δθ = J_ω cd Δv̇``.
+        """
+        nv = self.nv
+        parts = self.pin.getJointAccelerationDerivatives(
+            self.model, self.dk, L.joint, self.pin.LOCAL
+        )  # ∂v/∂q, ∂a/∂q, ∂a/∂v, ∂a/∂v̇ (LOCAL; ∂v/∂v = ∂a/∂v̇ = J)
+        parts = [np.asarray(x).reshape(6, nv) for x in parts]  # (nv = 1: vectors)
+        v_dq, a_dq, a_dv, J = (L.X @ x for x in parts)
+        dvel = cd * v_dq + cv * J  # (dV, dω)
+        dacc = cd * a_dq + cv * a_dv + J
+        V, w, _, _, g = kin
+        dV, dw = dvel[:3], dvel[3:]
+        dg = cd * (_skew(g) @ J[3:])
+        dAbar = dacc[:3] + _skew(w) @ dV - _skew(V) @ dw
+        dkin = np.concatenate((dV, dw, dAbar, dacc[3:], dg))
+        wx, wy, wz = w
+        P = np.array([[2 * wx, 0.0, 0.0], [0.0, 2 * wy, 0.0], [0.0, 0.0, 2 * wz],
+                      [wy, wx, 0.0], [wz, 0.0, wx], [0.0, wz, wy]])  # fmt: skip
+        dq16 = np.concatenate((np.zeros((1, nv)), dw, dacc[3:], P @ dw, dAbar - dg))
+        return dkin, dq16, J
+
+    def jacobian(self, q, v, vdot, ds, dds, kins, cfs, cd, cv) -> None:
+        """Build and factorise the Jacobian at an iterate whose :meth:`residual` was
+        the last evaluated (its root wrenches are still in ``fext``).
+
+        ``∂R_b/∂v̇ = B`` (the beam residual through the motion coefficients),
+        ``∂R_b/∂d̈ = S = M + cv C + cd K``; ``∂w/∂v̇ = W_a``, ``∂w/∂d̈ = W``;
+        the robot's rows from ``computeRNEADerivatives`` with the wrenches held in
+        their joint frames. Each ``S`` is factorised once and eliminated:
+        ``A = ∂τ/∂v̇ − Σ J_bᵀ W_a + Σ J_bᵀ W S⁻¹ B`` on the free coordinates.
+        """
+        pin, model, nv = self.pin, self.model, self.nv
+        pin.computeForwardKinematicsDerivatives(model, self.dk, q, v, vdot)
+        dr = self.dr
+        pin.computeRNEADerivatives(model, dr, q, v, vdot, self.fext)
+        sq = (nv, nv)
+        M = np.asarray(dr.M).reshape(sq)
+        A0 = np.where(self.upper, M, M.T)  # M holds its upper triangle
+        A0 += cv * np.asarray(dr.dtau_dv).reshape(sq) + cd * np.asarray(dr.dtau_dq).reshape(sq)
+        F = self.free
+        blocks, schur = [], []
+        for k, L in enumerate(self.links):
+            r, n, nl, n1, p = L.r, L.n, L.nl, L.node1, L.p
+            d, dd = ds[L.name], dds[L.name]
+            dkin, dq, Jb = self._dkin(L, kins[k], cd, cv)
+            cf = cfs[k]
+            cdir = L.MAP @ dq  # (2r + 15, nv)
+            coefs = np.empty((1 + 2 * nv, r))
+            coefs[0] = cd * cf[:r] + cv * cf[r : 2 * r]
+            coefs[0, 0] += 1.0  # S = M + cv C + cd K
+            coefs[1 : 1 + nv] = cdir[:r].T
+            coefs[1 + nv :] = cdir[r : 2 * r].T
+            bands = coefs @ L.CB
+            FD = cdir[2 * r :].T @ L.LR  # (nv, n + p)
+            shape = (n, L.ldab)
+            B = np.empty((nv, n))
+            for i in range(nv):
+                Ki = bands[1 + i, :nl].reshape(shape).T
+                Ci = bands[1 + nv + i, :nl].reshape(shape).T
+                B[i] = L.gbmv(Ci, dd, L.gbmv(Ki, d, -FD[i, :n]))
+            lu, piv, info = _dgbtrf(bands[0, :nl].reshape(shape).T, L.kl, L.kl, overwrite_ab=1)
+            if info != 0:
+                raise SimulationError(f"the step matrix of link {L.name!r} is singular", None)
+            SiB, _ = _dgbtrs(lu, L.kl, L.kl, B.T, piv)
+            W1 = L.T @ bands[0, nl:].reshape(p, p)
+            Kd = bands[1 : 1 + nv, nl:].reshape(nv, p, p) @ d[n1]
+            Cd = bands[1 + nv :, nl:].reshape(nv, p, p) @ dd[n1]
+            Wa = L.T @ (Kd + Cd - FD[:, n:]).T  # (6, nv)
+            A0 -= Jb.T @ Wa
+            schur.append(Jb.T @ (W1 @ SiB[n1]))
+            blocks.append((Jb, lu, piv, SiB[:, F], W1, dkin[:, F]))
+        A = A0 + sum(schur)
+        if self.nF:
+            self.AFF_lu, self.AFF_piv, info = _dgetrf(A if self.all_free else A[self.FF])
+            if info != 0:
+                raise SimulationError("the coupled Jacobian of the free joints is singular", None)
+        self.A0F = A0[:, F]  # ∂τ_need/∂v̇_F at fixed d̈, for the torques at convergence
+        self.blocks = blocks
+        self.key = (cd, cv)
+        self.jacobians += 1
+
+    # -- one step
+
+    def solve(self, q_n, U0, V0, cd, cv, D0, DD0, vdot, ddds, tau, imposed, t_new, step):
+        """Newton on ``(v̇_F, d̈)`` with ``q = q_n ⊕ (U0 + cd v̇)``, ``v = V0 + cv v̇``,
+        ``d = D0 + cd d̈``, ``ḋ = DD0 + cv d̈`` (``cd = cv = 0``: the state is fixed).
+
+        Converged when the error left, estimated from the contraction ``θ`` of the
+        last two updates as ``θ/(1 − θ) |Δ|`` (Hairer and Wanner, IV.8), or the
+        update itself, is within ``tol`` of the accelerations' scale. Returns
+        ``(v̇, d̈, q, v, d, ḋ, τ, kins)``; the torques and kinematics at the
+        converged state are the last evaluated ones carried through the last
+        (tolerance-sized) update to first order.
+        """
+        pin, model = self.pin, self.model
+        links, free, nF, tol = self.links, self.free, self.nF, self.tol
+        vdot = vdot.copy()
+        ddds = dict(ddds)
+        need = self.refresh or self.key != (cd, cv)
+        fresh = False  # the Jacobian was built in this step
+        last_ratio = math.inf
+        size, dvF = 0.0, None
+
+        def state(vdot, ddds):
+            q = pin.integrate(model, q_n, U0 + cd * vdot) if cd else q_n.copy()
+            v = V0 + cv * vdot
+            if imposed is not None:
+                q, v = _impose(model, q, v, imposed[0], imposed[1], self.pres, pin)
+            ds = {L.name: D0[L.name] + cd * ddds[L.name] for L in links}
+            dds = {L.name: DD0[L.name] + cv * ddds[L.name] for L in links}
+            return q, v, ds, dds
+
+        converged = False
+        evaluations = 0
+        while evaluations < self.max_it:
+            evaluations += 1
+            q, v, ds, dds = state(vdot, ddds)
+            tau_need, kins, R_bs, cfs = self.residual(q, v, vdot, ds, dds, ddds)
+            if need:
+                self.jacobian(q, v, vdot, ds, dds, kins, cfs, cd, cv)
+                need, fresh, last_ratio = False, True, math.inf
+            rhs = tau - tau_need  # −R_r
+            SiRs = []
+            for k, L in enumerate(links):
+                Jb, lu, piv, _, W1, _ = self.blocks[k]
+                SiR, _ = _dgbtrs(lu, L.kl, L.kl, R_bs[k], piv)
+                SiRs.append(SiR)
+                rhs -= Jb.T @ (W1 @ SiR[L.node1])
+            scale = max(np.abs(vdot).max(), 1.0)
+            if nF:
+                dvF = _dgetrs(self.AFF_lu, self.AFF_piv, rhs if self.all_free else rhs[free])[0]
+                size = np.abs(dvF).max()
+                if self.all_free:
+                    vdot += dvF
+                else:
+                    vdot[free] += dvF
+            ratio = size / (tol * scale)
+            deltas = []
+            for k, L in enumerate(links):
+                delta = -SiRs[k]
+                if nF:
+                    delta -= self.blocks[k][3] @ dvF
+                deltas.append(delta)
+                x = ddds[L.name] + delta
+                ddds[L.name] = x
+                a_scale = np.abs(x).max() + scale * L.length + 9.81
+                ratio = max(ratio, np.abs(delta).max() / (tol * a_scale))
+            if ratio <= 1.0:
+                converged = True
+                break
+            if math.isfinite(last_ratio):
+                theta = ratio / last_ratio
+                # with the Jacobian of this step the contraction is quadratic and θ
+                # measured on the first update is safe; a stale one's is not
+                if fresh and theta < 1.0 and theta / (1.0 - theta) * ratio <= 1.0:
+                    converged = True
+                    break
+                if theta > 0.5 and ratio <= 1e3:  # stalled at round-off
+                    converged = True
+                    break
+                if theta > 1e-2 and not fresh:  # a stale Jacobian contracts slowly: rebuild
+                    need = True
+            last_ratio = ratio
+        if not converged and step:
+            raise SimulationError(
+                f"the coupled Newton iterations did not converge at t = {t_new:g} s "
+                f"(|Δv̇| = {size:.3g}); take a smaller dt",
+                None,
+            )
+        self.iterations = evaluations
+        # the next step keeps this Jacobian while it converges in three residuals
+        self.refresh = evaluations > (2 if fresh else 3)
+        q, v, ds, dds = state(vdot, ddds)
+        # the torques and kinematics at the converged state: the last evaluated ones
+        # carried through the last update (linear in d̈; in v̇ to first order)
+        tau_full = tau_need + (self.A0F @ dvF if nF else 0.0)
+        for k, L in enumerate(links):
+            Jb, _, _, _, W1, dkin = self.blocks[k]
+            tau_full -= Jb.T @ (W1 @ deltas[k][L.node1])
+            if nF:
+                x = np.concatenate(kins[k]) + dkin @ dvF
+                kins[k] = (tuple(x[0:3]), tuple(x[3:6]), tuple(x[6:9]), tuple(x[9:12]),
+                           tuple(x[12:15]))  # fmt: skip
+        tau_full[free] = tau[free]  # a free joint's torque is the applied one
+        return vdot, ddds, q, v, ds, dds, tau_full, kins
 
 
 def _kinds_of_torque(torques, nv: int):
@@ -299,6 +550,7 @@ def simulate_coupled(
     am, af, gam, beta = _alpha_coefficients(rho_inf)
     ca = (1.0 - af) / (1.0 - am)  # ∂a_{n+1}/∂(acceleration_{n+1})
     data = model.createData()
+    stepper = _Stepper(robot, links, free_idx, pres_idx, tol, max_iterations)
 
     def torque_at(t, q, v, ds, dds):
         if kind == "array":
@@ -319,43 +571,30 @@ def simulate_coupled(
             raise ValueError(f"torques at t = {t:g} s are not finite: {tau.tolist()}")
         return tau
 
-    def robot_terms(q, v, vdot, ds, dds, ddds):
-        kins, ws, fext = [], [], [pin.Force.Zero() for _ in range(model.njoints)]
-        for L in links:
-            kin = L.motion.state_at(q, v, vdot)
-            q16 = motion_scalars(kin)
-            w = L.wrench(q16, ds[L.name], dds[L.name], ddds[L.name])[0]
-            kins.append((kin, q16))
-            ws.append(w)
-            fext[L.joint] = fext[L.joint] + L.jMb.act(pin.Force(w[:3], w[3:]))
-        return kins, ws, fext
-
     # initial beam states and accelerations: consistent with the robot at t = 0
     ds = {L.name: np.zeros(L.n) for L in links}
     dds = {L.name: np.zeros(L.n) for L in links}
     ddds = {L.name: np.zeros(L.n) for L in links}
     if links_initial == "static":
+        from ..motion import state_from_kinematics
+
         for L in links:
             kin = L.motion.state_at(q0, v0, a0_traj)
-            from ..motion import state_from_kinematics
-
             ds[L.name] = L.model.static(state_from_kinematics(kin))
     elif links_initial != "rest":
         raise ValueError(f"links_initial must be 'static' or 'rest', got {links_initial!r}")
     q, v = q0.copy(), v0.copy()
     t = 0.0
     tau = torque_at(0.0, q, v, ds, dds)
-    vdot = a0_traj.copy()
-    # solve for the initial accelerations (one coupled solve with h → 0)
-    vdot, ddds, tau_full, kins = _solve_step(
-        robot, links, data, q, v, vdot, ds, dds, ddds, tau, free_idx, pres_idx,
-        0.0, 0.0, 1.0, tol, max_iterations, pin, robot_terms, trajectory, 0.0,
-    )  # fmt: skip
+    # the initial accelerations: one coupled solve with the state fixed (cd = cv = 0)
+    vdot, ddds, q, v, ds, dds, tau_full, kins = stepper.solve(
+        q, None, v, 0.0, 0.0, ds, dds, a0_traj.copy(), ddds, tau, None, 0.0, False
+    )
     a_r = vdot.copy()
     a_b = {k: x.copy() for k, x in ddds.items()}
     out_t, out_q, out_v, out_a, out_tau = [0.0], [q.copy()], [v.copy()], [vdot.copy()], [tau_full]
     out_d = {L.name: [[ds[L.name].copy(), dds[L.name].copy(), ddds[L.name].copy()]] for L in links}
-    out_kin = {L.name: [kins[k][0]] for k, L in enumerate(links)}
+    out_kin = {L.name: [kins[k]] for k, L in enumerate(links)}
     status, message, error = "completed", "", None
     try:
         with single_thread(), np.errstate(over="ignore", invalid="ignore"):
@@ -371,12 +610,31 @@ def simulate_coupled(
                         f"the controller raised at t = {t_new:g} s: {type(exc).__name__}: {exc}",
                         None,
                     ) from exc
-                state = _advance(
-                    robot, links, data, q, v, vdot, a_r, ds, dds, ddds, a_b, tau,
-                    free_idx, pres_idx, hk, am, af, gam, beta, ca, tol, max_iterations,
-                    pin, robot_terms, trajectory, t_new,
-                )  # fmt: skip
-                q, v, vdot, a_r, ds, dds, ddds, a_b, tau_full, kins = state
+                # Arnold–Brüls: a = ca x + a_c for the new accelerations x, and the
+                # positions and rates affine in x (U0, V0, D0, DD0 with slopes cd, cv)
+                cd, cv = hk * hk * beta * ca, hk * gam * ca
+                c1, c2 = (0.5 - beta) * hk * hk, (1.0 - gam) * hk
+                a_c = (af * vdot - am * a_r) / (1.0 - am)
+                U0 = hk * v + c1 * a_r + hk * hk * beta * a_c
+                V0 = v + c2 * a_r + hk * gam * a_c
+                D0, DD0, ab_c = {}, {}, {}
+                for L in links:
+                    nm = L.name
+                    x_c = (af * ddds[nm] - am * a_b[nm]) / (1.0 - am)
+                    ab_c[nm] = x_c
+                    D0[nm] = ds[nm] + hk * dds[nm] + c1 * a_b[nm] + hk * hk * beta * x_c
+                    DD0[nm] = dds[nm] + c2 * a_b[nm] + hk * gam * x_c
+                guess, imposed = vdot, None
+                if pres_idx.size:  # prescribed joints follow the trajectory exactly
+                    qt, vt, at = trajectory.evaluate(t_new)
+                    guess = vdot.copy()
+                    guess[pres_idx] = np.asarray(at)[pres_idx]
+                    imposed = (np.asarray(qt, dtype=float), np.asarray(vt, dtype=float))
+                vdot, ddds, q, v, ds, dds, tau_full, kins = stepper.solve(
+                    q, U0, V0, cd, cv, D0, DD0, guess, ddds, tau, imposed, t_new, True
+                )
+                a_r = ca * vdot + a_c
+                a_b = {nm: ca * ddds[nm] + ab_c[nm] for nm in ab_c}
                 t = t_new
                 if not (
                     np.all(np.isfinite(q)) and all(np.all(np.isfinite(x)) for x in ds.values())
@@ -391,7 +649,7 @@ def simulate_coupled(
                     for j, L in enumerate(links):
                         out_d[L.name].append([ds[L.name].copy(), dds[L.name].copy(),
                                               ddds[L.name].copy()])  # fmt: skip
-                        out_kin[L.name].append(kins[j][0])
+                        out_kin[L.name].append(kins[j])
     except (SimulationError, ValueError) as exc:
         status, message, error = "failed", str(exc), exc
     except KeyboardInterrupt:
@@ -430,55 +688,9 @@ def simulate_coupled(
     return result
 
 
-def _jMb(robot, link, pin):
-    fid = robot.model.getFrameId(link.frame)
-    fMb = pin.SE3(link.root_placement[:3, :3].copy(), link.root_placement[:3, 3].copy())
-    return robot.model.frames[fid].placement * fMb
-
-
 def _placement(model, data, L, q, pin):
     pin.framesForwardKinematics(model, data, q)
     return data.oMf[L.frame_id].homogeneous @ L.link.root_placement
-
-
-def _advance(robot, links, data, q_n, v_n, vdot_n, a_n, ds_n, dds_n, ddds_n, ab_n, tau,
-             free_idx, pres_idx, h, am, af, gam, beta, ca, tol, max_it, pin, robot_terms,
-             trajectory, t_new):  # fmt: skip
-    """One Arnold–Brüls step; returns the new state."""
-    model = robot.model
-
-    def update(vdot, ddds):
-        a = ((1 - af) * vdot + af * vdot_n - am * a_n) / (1 - am)
-        q = pin.integrate(model, q_n, h * v_n + h * h * ((0.5 - beta) * a_n + beta * a))
-        v = v_n + h * ((1 - gam) * a_n + gam * a)
-        ab, ds, dds = {}, {}, {}
-        for L in links:
-            name = L.name
-            x = ((1 - af) * ddds[name] + af * ddds_n[name] - am * ab_n[name]) / (1 - am)
-            ab[name] = x
-            ds[name] = ds_n[name] + h * dds_n[name] + h * h * ((0.5 - beta) * ab_n[name] + beta * x)
-            dds[name] = dds_n[name] + h * ((1 - gam) * ab_n[name] + gam * x)
-        return a, q, v, ab, ds, dds
-
-    vdot = vdot_n.copy()
-    if pres_idx.size:
-        vdot[pres_idx] = trajectory.evaluate(t_new)[2][pres_idx]
-    ddds = {k: x.copy() for k, x in ddds_n.items()}
-    state = update(vdot, ddds)
-    a, q, v, ab, ds, dds = state
-    if pres_idx.size:  # prescribed joints follow the trajectory exactly
-        qt, vt, at = trajectory.evaluate(t_new)
-        q, v = _impose(model, q, v, qt, vt, pres_idx, pin)
-    vdot, ddds, tau_full, kins = _solve_step(
-        robot, links, data, q, v, vdot, ds, dds, ddds, tau, free_idx, pres_idx,
-        h * h * beta * ca, h * gam * ca, 1.0, tol, max_it, pin, robot_terms, trajectory, t_new,
-        update=update, q_n=q_n,
-    )  # fmt: skip
-    a, q, v, ab, ds, dds = update(vdot, ddds)
-    if pres_idx.size:
-        qt, vt, at = trajectory.evaluate(t_new)
-        q, v = _impose(model, q, v, qt, vt, pres_idx, pin)
-    return q, v, vdot, a, ds, dds, ddds, ab, tau_full, kins
 
 
 def _impose(model, q, v, qt, vt, pres_idx, pin):
@@ -491,110 +703,3 @@ def _impose(model, q, v, qt, vt, pres_idx, pin):
     mask = np.zeros(model.nv)
     mask[pres_idx] = 1.0
     return pin.integrate(model, q, dq * mask), v
-
-
-def _solve_step(robot, links, data, q, v, vdot, ds, dds, ddds, tau, free_idx, pres_idx,
-                cd, cv, cacc, tol, max_it, pin, robot_terms, trajectory, t_new, update=None,
-                q_n=None):  # fmt: skip
-    """Newton on the free accelerations ``v̇_F`` and every link's ``d̈`` (Schur complement).
-
-    ``cd = ∂d/∂d̈``, ``cv = ∂ḋ/∂d̈`` (and the same for the robot's ``q``, ``v``);
-    with ``update`` the positions and rates follow the accelerations each
-    iteration (a time step); without it (``t = 0``) they are fixed.
-    """
-    model = robot.model
-    nF = free_idx.size
-    last_ratio = np.inf
-    for it in range(max_it):
-        if update is not None:
-            _, q, v, _, ds, dds = update(vdot, ddds)
-            if pres_idx.size:
-                qt, vt, _ = trajectory.evaluate(t_new)
-                q, v = _impose(model, q, v, qt, vt, pres_idx, pin)
-        kins, ws, fext = robot_terms(q, v, vdot, ds, dds, ddds)
-        tau_need = np.asarray(pin.rnea(model, data, q, v, vdot, fext))  # torque for this v̇
-        R_r = tau_need - tau  # robot residual (free rows must vanish)
-        # beam residuals and their blocks
-        if it == 0:
-            # ∂τ/∂(q, v, v̇) of the rigid bodies (the wrench held fixed), at this iterate
-            pin.computeRNEADerivatives(model, data, q, v, vdot, fext)
-            M_r = np.asarray(data.M).reshape(model.nv, model.nv).copy()
-            M_r = np.triu(M_r) + np.triu(M_r, 1).T
-            nv = model.nv
-            M_r += cv * np.asarray(data.dtau_dv).reshape(nv, nv)
-            M_r += cd * np.asarray(data.dtau_dq).reshape(nv, nv)
-            pin.computeJointJacobians(model, data, q)
-            pin.updateFramePlacements(model, data)
-            blocks = []
-            for k, L in enumerate(links):
-                Jf = np.asarray(pin.getFrameJacobian(model, data, L.frame_id, pin.LOCAL))
-                Jf = Jf.reshape(6, model.nv)
-                Jb = L.Ad_bf @ Jf  # (6, nv): b twist = Jb v
-                q16 = kins[k][1]
-                K, C, _ = L.bands(q16)
-                S = L.model.mass_band + cv * C + cd * K
-                lu, piv, info = bd.factor(S)
-                if info != 0:
-                    raise SimulationError(
-                        f"the step matrix of link {L.name!r} is singular at t = {t_new:g} s",
-                        None,
-                    )
-                _, Mr, Cr, Kr = L.wrench(q16, ds[L.name], dds[L.name], ddds[L.name])
-                W = np.zeros((6, L.n))
-                W[:, L.node1] = L.T @ (Mr + cv * Cr + cd * Kr)  # ∂w/∂d̈
-                dq = _dq_dvdot(kins[k][0], Jb, cv)  # (16, nv)
-                Wacc = L.dwrench_dq(ds[L.name], dds[L.name]) @ dq  # ∂w/∂v̇ (6, nv)
-                B = L.dresidual_dvdot(ds[L.name], dds[L.name], dq)  # ∂R_b/∂v̇ (n, nv)
-                SiB = bd.solve(lu, piv, B).reshape(L.n, -1)
-                blocks.append((Jb, lu, piv, W, Wacc, B, SiB))
-            # Schur complement on the free coordinates
-            A = M_r.copy()
-            for Jb, _lu, _piv, W, Wacc, _B, SiB in blocks:
-                A -= Jb.T @ Wacc
-                A += Jb.T @ (W @ SiB)
-            AFF = A[np.ix_(free_idx, free_idx)] if nF else None
-        # residuals of the beams
-        rhs_r = -R_r.copy()
-        dd_sol = []
-        for k, L in enumerate(links):
-            Jb, lu, piv, W, Wacc, B, SiB = blocks[k]
-            q16 = kins[k][1]
-            K, C, F = L.bands(q16)
-            name = L.name
-            R_b = (bd.matvec(L.model.mass_band, ddds[name]) + bd.matvec(C, dds[name])
-                   + bd.matvec(K, ds[name]) - F)  # fmt: skip
-            SiR = bd.solve(lu, piv, R_b)
-            dd_sol.append(SiR)
-            rhs_r -= Jb.T @ (W @ SiR)
-        dv = np.zeros(model.nv)
-        if nF:
-            dv[free_idx] = np.linalg.solve(AFF, rhs_r[free_idx])
-        size = np.abs(dv).max() if nF else 0.0
-        # acceleration scales: the joints', and the links' (their own, or the rigid
-        # acceleration of their tips, or gravity, whichever is larger)
-        scale = max(np.abs(vdot).max(), 1.0)
-        ratio = size / (tol * scale)
-        for k, L in enumerate(links):
-            SiB = blocks[k][6]
-            delta = -dd_sol[k] - SiB @ dv
-            ddds[L.name] = ddds[L.name] + delta
-            a_scale = np.abs(ddds[L.name]).max() + scale * L.link.length + 9.81
-            ratio = max(ratio, np.abs(delta).max() / (tol * a_scale))
-        vdot = vdot + dv
-        # converged; or stalled at round-off (no longer contracting, within 1e3 tol)
-        if ratio <= 1.0 or (it > 0 and ratio > 0.5 * last_ratio and ratio <= 1e3):
-            break
-        last_ratio = ratio
-    else:
-        if update is not None:
-            raise SimulationError(
-                f"the coupled Newton iterations did not converge at t = {t_new:g} s "
-                f"(|Δv̇| = {size:.3g}); take a smaller dt",
-                None,
-            )
-    # final torques: free joints as applied, prescribed ones as needed
-    if update is not None:
-        _, q, v, _, ds, dds = update(vdot, ddds)
-    kins, ws, fext = robot_terms(q, v, vdot, ds, dds, ddds)
-    tau_full = np.asarray(pin.rnea(model, data, q, v, vdot, fext))
-    return vdot, ddds, tau_full, kins
