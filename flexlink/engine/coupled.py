@@ -46,6 +46,7 @@ from ._pin import pinocchio
 _dgbmv = blas.dgbmv
 _dgbtrf, _dgbtrs = lapack.dgbtrf, lapack.dgbtrs
 _dgetrf, _dgetrs = lapack.dgetrf, lapack.dgetrs
+_idamax = blas.idamax
 
 
 @dataclass
@@ -101,21 +102,9 @@ class _Link:
         p = model.dofs.per_node
         self.n, self.ldab, self.kl, self.nl, self.p = n, ld, (ld - 1) // 3, n * ld, p
         self.small = n < ld  # the BLAS band wrapper needs n >= 3 kl + 1
+        self.shape = (n, ld)
         on = 1.0 if model.motion_induced_stiffness else 0.0
         Kmap, Gmap, Lmap = stiffness_map(on), gyro_map(), load_map()
-        both = np.concatenate([comps.reshape(nc, -1), model.root_blocks.reshape(nc, p * p)], 1)
-        used = np.any(both != 0.0, axis=1) & np.any((Kmap != 0.0) | (Gmap != 0.0), axis=1)
-        used[0] = True  # the mass (its map rows are zero: it enters S with weight 1)
-        rows = np.flatnonzero(used)
-        self.r = rows.size
-        self.CB = np.ascontiguousarray(both[rows])  # (r, n ldab + p²)
-        # q16 -> [K's coefficients (r), C's (r), F's (15)] in one product
-        self.MAP = np.ascontiguousarray(np.concatenate([Kmap[rows], Gmap[rows], Lmap]))
-        self.LR = np.ascontiguousarray(np.concatenate([model.load_stack, model.root_loads], 1))
-        self.mass_T = model.mass_band.T
-        nodes = np.array(model.dofs.node_indices(1))
-        contiguous = np.array_equal(nodes, np.arange(nodes[0], nodes[0] + nodes.size))
-        self.node1 = slice(int(nodes[0]), int(nodes[-1]) + 1) if contiguous else nodes
         # root rows: R = M_r a₁ + C_r ḋ₁ + K_r d₁ − F_r, w = T R
         s, v, rv, w, rw = (model.dofs.local(nm) for nm in model.dofs.names[:5])
         T = np.zeros((6, p))
@@ -123,7 +112,23 @@ class _Link:
         T[4, rw] = 1.0  # moment_y = R_θw  (θ_w = w′ is minus a rotation about y)
         T[5, rv] = -1.0  # moment_z = −R_θv
         self.T = T
-        self.TMr = T @ model.root_blocks[0].reshape(p, p)
+        TB = (T @ model.root_blocks).reshape(nc, 6 * p)  # the root blocks, T applied
+        both = np.concatenate([comps.reshape(nc, -1), TB], 1)
+        used = np.any(both != 0.0, axis=1) & np.any((Kmap != 0.0) | (Gmap != 0.0), axis=1)
+        used[0] = True  # the mass (its map rows are zero: it enters S with weight 1)
+        rows = np.flatnonzero(used)
+        self.r = rows.size
+        self.CB = np.ascontiguousarray(both[rows])  # (r, n ldab + 6p)
+        # q16 -> [K's coefficients (r), C's (r), F's (15)] in one product
+        self.MAP = np.ascontiguousarray(np.concatenate([Kmap[rows], Gmap[rows], Lmap]))
+        self.LR = np.ascontiguousarray(
+            np.concatenate([model.load_stack, model.root_loads @ T.T], 1)
+        )
+        self.mass_T = model.mass_band.T
+        self.TMr = T @ model.root_blocks[0]
+        nodes = np.array(model.dofs.node_indices(1))
+        contiguous = np.array_equal(nodes, np.arange(nodes[0], nodes[0] + nodes.size))
+        self.node1 = slice(int(nodes[0]), int(nodes[-1]) + 1) if contiguous else nodes
         # b in the parent joint j: twist_b = X twist_j, f_j = Xᵀ w_b, R_b = R_j jRb
         self.frame_id = fid = robot.model.getFrameId(link.frame)
         fMb = pin.SE3(link.root_placement[:3, :3].copy(), link.root_placement[:3, 3].copy())
@@ -142,9 +147,32 @@ class _Link:
         return _dgbmv(n, n, kl, 2 * kl, 1.0, band_T, x, beta=1.0, y=y, overwrite_y=1)
 
 
-def _skew(a) -> np.ndarray:
-    x, y, z = a
-    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+def _q_pattern():
+    """The constant part of ``Q`` (31 × 18) in :meth:`_Stepper._dkin` and the flat
+    indices of its kinematics-dependent entries, in the order ``_dkin`` fills them.
+
+    Rows 0–14: ``∂(V_O, ω, Ā_O, α, g)``; rows 15–30: ``∂q16``. Columns of ``W``:
+    0–2 ``dV``, 3–5 ``dω``, 6–8 ``da_O``, 9–11 ``dα``, 12–14 ``J_v``, 15–17 ``J_ω``.
+    """
+    Q = np.zeros((31, 18))
+    for i in range(3):
+        for row, col in ((0, 0), (3, 3), (6, 6), (9, 9), (16, 3), (19, 9), (28, 6)):
+            Q[row + i, col + i] = 1.0
+    skew = [(0, 1), (0, 2), (1, 0), (1, 2), (2, 0), (2, 1)]  # the nonzeros of skew(a)
+    idx = []
+    for row, col in ((6, 0), (6, 3), (28, 0), (28, 3), (12, 15), (28, 15)):
+        idx += [(row + i) * 18 + col + j for i, j in skew]
+    P = [(22, 3), (23, 4), (24, 5), (25, 3), (25, 4), (26, 3), (26, 5), (27, 4), (27, 5)]
+    idx += [i * 18 + j for i, j in P]  # ω², ωᵢωⱼ from dω
+    return Q, np.array(idx)
+
+
+_Q0, _Q_IDX = _q_pattern()
+
+
+def _amax(x) -> float:
+    """``max |x|`` (one BLAS call)."""
+    return abs(x[_idamax(x)])
 
 
 class _Stepper:
@@ -153,12 +181,9 @@ class _Stepper:
     Everything per link is precomputed (:class:`_Link`); two ``pin.Data`` are
     reused: one for the kinematics (and their derivatives), one for ``rnea``
     (and its derivatives) with the links' root wrenches as external forces
-    kept in one ``StdVec_Force`` updated in place.
-
-    The Jacobian (the residual's true derivative, its beam blocks factorised and
-    eliminated by a Schur complement) is kept from step to step while the
-    iterations contract fast with it, and rebuilt when they slow down (or the
-    step size changes): a simplified Newton method (Hairer and Wanner, IV.8).
+    kept in one ``StdVec_Force`` updated in place. The Jacobian (the residual's
+    true derivative, its beam blocks factorised and eliminated by a Schur
+    complement) is built at each step's first iterate.
     """
 
     def __init__(self, robot, links, free_idx, pres_idx, tol, max_it) -> None:
@@ -181,8 +206,7 @@ class _Stepper:
         self.tol, self.max_it = tol, max_it
         self.upper = np.triu(np.ones((model.nv, model.nv), dtype=bool))
         self.FF = np.ix_(free_idx, free_idx)
-        self.key = None  # (cd, cv) of the Jacobian held, None: none
-        self.refresh = True
+        self.key = None  # the (cd, cv) of self.mix
         self.iterations = self.jacobians = 0
 
     # -- the residual
@@ -195,36 +219,41 @@ class _Stepper:
             vj, aj = L.X @ vj, L.X @ aj
         vx, vy, vz, wx, wy, wz = vj.tolist()
         ax, ay, az, alx, aly, alz = aj.tolist()
-        gx, gy, gz = (self.g_o @ dk.oMi[j].rotation @ L.Rjb).tolist()  # (R_j jRb)ᵀ g
+        g = self.g_o @ dk.oMi[j].rotation  # (R_j jRb)ᵀ g
+        gx, gy, gz = (g if L.identity else g @ L.Rjb).tolist()
         Ax, Ay, Az = ax + wy * vz - wz * vy, ay + wz * vx - wx * vz, az + wx * vy - wy * vx
-        kin = ((vx, vy, vz), (wx, wy, wz), (Ax, Ay, Az), (alx, aly, alz), (gx, gy, gz))
+        kin = (vx, vy, vz, wx, wy, wz, Ax, Ay, Az, alx, aly, alz, gx, gy, gz)
         q16 = np.array([1.0, wx, wy, wz, alx, aly, alz, wx * wx, wy * wy, wz * wz, wx * wy,
                         wx * wz, wy * wz, Ax - gx, Ay - gy, Az - gz])  # fmt: skip
         return kin, q16
 
-    def residual(self, q, v, vdot, ds, dds, ddds):
+    def residual(self, q, v, vdot, ds, dds, ddds, derivatives=False):
         """``(τ_need, kins, R_b, coefficients)`` at one iterate: the torque the robot needs
         for ``v̇`` with the links' root wrenches (its residual is ``τ_need − τ``), each
-        link's kinematics, beam residual ``M d̈ + C ḋ + K d − F`` and motion coefficients."""
+        link's kinematics (15 numbers: ``V_O, ω, Ā_O, α, g``), beam residual
+        ``M d̈ + C ḋ + K d − F`` and motion coefficients (``derivatives``: the kinematics
+        data also gets their derivatives, for :meth:`jacobian`)."""
         pin = self.pin
-        pin.forwardKinematics(self.model, self.dk, q, v, vdot)
+        if derivatives:
+            pin.computeForwardKinematicsDerivatives(self.model, self.dk, q, v, vdot)
+        else:
+            pin.forwardKinematics(self.model, self.dk, q, v, vdot)
         if self.shared:
             for f in self.fsum.values():
                 f[:] = 0.0
         kins, R_bs, cfs = [], [], []
         for L in self.links:
             kin, q16 = self._kinematics(L)
-            r, n, nl, n1, p = L.r, L.n, L.nl, L.node1, L.p
+            r, n, nl, n1 = L.r, L.n, L.nl, L.node1
             cf = L.MAP @ q16
             d, dd, ddd = ds[L.name], dds[L.name], ddds[L.name]
-            bands = cf[: 2 * r].reshape(2, r) @ L.CB  # K and C, and their root blocks
+            bands = cf[: 2 * r].reshape(2, r) @ L.CB  # K and C, and T × their root blocks
             FF = cf[2 * r :] @ L.LR
-            shape = (n, L.ldab)
             R_b = L.gbmv(L.mass_T, ddd, -FF[:n])
-            R_b = L.gbmv(bands[1, :nl].reshape(shape).T, dd, R_b)
-            R_b = L.gbmv(bands[0, :nl].reshape(shape).T, d, R_b)
-            Kr, Cr = bands[0, nl:].reshape(p, p), bands[1, nl:].reshape(p, p)
-            w = L.TMr @ ddd[n1] + L.T @ (Cr @ dd[n1] + Kr @ d[n1] - FF[n:])
+            R_b = L.gbmv(bands[1, :nl].reshape(L.shape).T, dd, R_b)
+            R_b = L.gbmv(bands[0, :nl].reshape(L.shape).T, d, R_b)
+            TK, TC = bands[0, nl:].reshape(6, L.p), bands[1, nl:].reshape(6, L.p)
+            w = L.TMr @ ddd[n1] + TC @ dd[n1] + TK @ d[n1] - FF[n:]
             f = w if L.identity else L.XT @ w  # on the parent joint, in its frame
             if self.shared:
                 self.fsum[L.joint] += f
@@ -241,36 +270,38 @@ class _Stepper:
 
     # -- the Jacobian
 
-    def _dkin(self, L, kin, cd, cv):
+    def _dkin(self, L, kin, cd):
         """``∂kin/∂v̇`` (15 × nv: rows V_O, ω, Ā_O, α, g), ``∂q16/∂v̇`` (16 × nv) and ``J_b``.
 
         ``q = q* ⊕ cd Δv̇``, ``v = v* + cv Δv̇``: the twist and the spatial
         acceleration of b change through ``∂(v, a)/∂(q, v, v̇)`` (Pinocchio's
         kinematic derivatives), ``Ā_O = a_O + ω × V_O`` by the product rule, and
-        gravity in b as b turns, ``δg = g × δθ`` with ``δθ = J_ω cd Δv̇``.
+        gravity in b as b turns, ``δg = g × δθ`` with ``δθ = J_ω cd Δv̇``. Both
+        are one product ``Q W`` with ``W = (dV, dω, da_O, dα, J)`` (18 × nv) and
+        ``Q`` the constant pattern ``_Q0`` with the kinematics filled in.
         """
         nv = self.nv
         parts = self.pin.getJointAccelerationDerivatives(
             self.model, self.dk, L.joint, self.pin.LOCAL
         )  # ∂v/∂q, ∂a/∂q, ∂a/∂v, ∂a/∂v̇ (LOCAL; ∂v/∂v = ∂a/∂v̇ = J)
-        parts = [np.asarray(x).reshape(6, nv) for x in parts]  # (nv = 1: vectors)
-        v_dq, a_dq, a_dv, J = (L.X @ x for x in parts)
-        dvel = cd * v_dq + cv * J  # (dV, dω)
-        dacc = cd * a_dq + cv * a_dv + J
-        V, w, _, _, g = kin
-        dV, dw = dvel[:3], dvel[3:]
-        dg = cd * (_skew(g) @ J[3:])
-        dAbar = dacc[:3] + _skew(w) @ dV - _skew(V) @ dw
-        dkin = np.concatenate((dV, dw, dAbar, dacc[3:], dg))
-        wx, wy, wz = w
-        P = np.array([[2 * wx, 0.0, 0.0], [0.0, 2 * wy, 0.0], [0.0, 0.0, 2 * wz],
-                      [wy, wx, 0.0], [wz, 0.0, wx], [0.0, wz, wy]])  # fmt: skip
-        dq16 = np.concatenate((np.zeros((1, nv)), dw, dacc[3:], P @ dw, dAbar - dg))
-        return dkin, dq16, J
+        Y = (np.concatenate(parts, axis=1) if nv > 1 else np.array(parts).T) @ self.mix
+        if not L.identity:
+            Y = L.X @ Y  # [dvel | dacc | J] in b
+        W = Y.reshape(6, 3, nv).transpose(1, 0, 2).reshape(18, nv)
+        Vx, Vy, Vz, wx, wy, wz = kin[:6]
+        gx, gy, gz = cd * kin[12], cd * kin[13], cd * kin[14]
+        sw = [-wz, wy, wz, -wx, -wy, wx]  # the nonzeros of skew(ω), −skew(V), skew(g)
+        sV = [Vz, -Vy, -Vz, Vx, Vy, -Vx]
+        sg = [-gz, gy, gz, -gx, -gy, gx]
+        Q = _Q0.copy()
+        Q.flat[_Q_IDX] = sw + sV + sw + sV + sg + [-x for x in sg] + [
+            2 * wx, 2 * wy, 2 * wz, wy, wx, wz, wx, wz, wy]  # fmt: skip
+        D = Q @ W
+        return D[:15], D[15:], Y[:, 2 * nv :]
 
-    def jacobian(self, q, v, vdot, ds, dds, kins, cfs, cd, cv) -> None:
+    def jacobian(self, q, v, vdot, ds, dds, cfs, kins, cd, cv) -> None:
         """Build and factorise the Jacobian at an iterate whose :meth:`residual` was
-        the last evaluated (its root wrenches are still in ``fext``).
+        the last evaluated, with ``derivatives`` (its root wrenches are still in ``fext``).
 
         ``∂R_b/∂v̇ = B`` (the beam residual through the motion coefficients),
         ``∂R_b/∂d̈ = S = M + cv C + cd K``; ``∂w/∂v̇ = W_a``, ``∂w/∂d̈ = W``;
@@ -279,53 +310,57 @@ class _Stepper:
         ``A = ∂τ/∂v̇ − Σ J_bᵀ W_a + Σ J_bᵀ W S⁻¹ B`` on the free coordinates.
         """
         pin, model, nv = self.pin, self.model, self.nv
-        pin.computeForwardKinematicsDerivatives(model, self.dk, q, v, vdot)
+        if self.key != (cd, cv):  # [dvel | dacc | J] from [∂v/∂q, ∂a/∂q, ∂a/∂v, J]
+            m = np.array([[cd, 0.0, 0.0], [0.0, cd, 0.0], [0.0, cv, 0.0], [cv, 1.0, 1.0]])
+            self.mix, self.key = np.kron(m, np.eye(nv)), (cd, cv)
         dr = self.dr
         pin.computeRNEADerivatives(model, dr, q, v, vdot, self.fext)
-        sq = (nv, nv)
-        M = np.asarray(dr.M).reshape(sq)
-        A0 = np.where(self.upper, M, M.T)  # M holds its upper triangle
-        A0 += cv * np.asarray(dr.dtau_dv).reshape(sq) + cd * np.asarray(dr.dtau_dq).reshape(sq)
-        F = self.free
-        blocks, schur = [], []
+        if nv == 1:
+            M, dv, dq = (np.asarray(x).reshape(1, 1) for x in (dr.M, dr.dtau_dv, dr.dtau_dq))
+        else:
+            M, dv, dq = dr.M, dr.dtau_dv, dr.dtau_dq
+        A0 = np.where(self.upper, M, M.T) + cv * dv + cd * dq  # M holds its upper triangle
+        F, all_free = self.free, self.all_free
+        blocks, schur = [], 0.0
         for k, L in enumerate(self.links):
-            r, n, nl, n1, p = L.r, L.n, L.nl, L.node1, L.p
+            r, n, nl, n1 = L.r, L.n, L.nl, L.node1
             d, dd = ds[L.name], dds[L.name]
-            dkin, dq, Jb = self._dkin(L, kins[k], cd, cv)
+            dkin, dq16, Jb = self._dkin(L, kins[k], cd)
             cf = cfs[k]
-            cdir = L.MAP @ dq  # (2r + 15, nv)
+            cdir = L.MAP @ dq16  # (2r + 15, nv)
             coefs = np.empty((1 + 2 * nv, r))
             coefs[0] = cd * cf[:r] + cv * cf[r : 2 * r]
             coefs[0, 0] += 1.0  # S = M + cv C + cd K
-            coefs[1 : 1 + nv] = cdir[:r].T
-            coefs[1 + nv :] = cdir[r : 2 * r].T
+            coefs[1:] = cdir[: 2 * r].reshape(2, r, nv).transpose(0, 2, 1).reshape(2 * nv, r)
             bands = coefs @ L.CB
-            FD = cdir[2 * r :].T @ L.LR  # (nv, n + p)
-            shape = (n, L.ldab)
+            FD = cdir[2 * r :].T @ L.LR  # (nv, n + 6)
+            dirs = bands[1:, :nl].reshape(2 * nv, n, L.ldab)
             B = np.empty((nv, n))
             for i in range(nv):
-                Ki = bands[1 + i, :nl].reshape(shape).T
-                Ci = bands[1 + nv + i, :nl].reshape(shape).T
-                B[i] = L.gbmv(Ci, dd, L.gbmv(Ki, d, -FD[i, :n]))
-            lu, piv, info = _dgbtrf(bands[0, :nl].reshape(shape).T, L.kl, L.kl, overwrite_ab=1)
+                B[i] = L.gbmv(dirs[nv + i].T, dd, L.gbmv(dirs[i].T, d, -FD[i, :n]))
+            lu, piv, info = _dgbtrf(bands[0, :nl].reshape(L.shape).T, L.kl, L.kl, overwrite_ab=1)
             if info != 0:
                 raise SimulationError(f"the step matrix of link {L.name!r} is singular", None)
             SiB, _ = _dgbtrs(lu, L.kl, L.kl, B.T, piv)
-            W1 = L.T @ bands[0, nl:].reshape(p, p)
-            Kd = bands[1 : 1 + nv, nl:].reshape(nv, p, p) @ d[n1]
-            Cd = bands[1 + nv :, nl:].reshape(nv, p, p) @ dd[n1]
-            Wa = L.T @ (Kd + Cd - FD[:, n:]).T  # (6, nv)
+            W1 = bands[0, nl:].reshape(6, L.p)
+            roots = (
+                bands[1:, nl:].reshape(2, nv, 6, L.p) @ np.array([d[n1], dd[n1]])[:, None, :, None]
+            )
+            Wa = (roots[0, :, :, 0] + roots[1, :, :, 0] - FD[:, n:]).T  # (6, nv)
             A0 -= Jb.T @ Wa
-            schur.append(Jb.T @ (W1 @ SiB[n1]))
-            blocks.append((Jb, lu, piv, SiB[:, F], W1, dkin[:, F]))
-        A = A0 + sum(schur)
+            JW = Jb.T @ W1  # (nv, p): ∂τ/∂d̈ on the root node, up to sign
+            schur = schur + JW @ SiB[n1]
+            if all_free:
+                blocks.append((JW, lu, piv, SiB, dkin))
+            else:
+                blocks.append((JW, lu, piv, SiB[:, F], dkin[:, F]))
         if self.nF:
-            self.AFF_lu, self.AFF_piv, info = _dgetrf(A if self.all_free else A[self.FF])
+            A = A0 + schur
+            self.AFF_lu, self.AFF_piv, info = _dgetrf(A if all_free else A[self.FF])
             if info != 0:
                 raise SimulationError("the coupled Jacobian of the free joints is singular", None)
-        self.A0F = A0[:, F]  # ∂τ_need/∂v̇_F at fixed d̈, for the torques at convergence
+        self.A0F = None if all_free else A0[:, F]  # ∂τ_need/∂v̇_F at fixed d̈
         self.blocks = blocks
-        self.key = (cd, cv)
         self.jacobians += 1
 
     # -- one step
@@ -334,19 +369,19 @@ class _Stepper:
         """Newton on ``(v̇_F, d̈)`` with ``q = q_n ⊕ (U0 + cd v̇)``, ``v = V0 + cv v̇``,
         ``d = D0 + cd d̈``, ``ḋ = DD0 + cv d̈`` (``cd = cv = 0``: the state is fixed).
 
-        Converged when the error left, estimated from the contraction ``θ`` of the
-        last two updates as ``θ/(1 − θ) |Δ|`` (Hairer and Wanner, IV.8), or the
-        update itself, is within ``tol`` of the accelerations' scale. Returns
+        The Jacobian is built at the first iterate: the contraction is then
+        quadratic, and the iterations stop when the error left, estimated from
+        the contraction ``θ`` of the last two updates as ``θ/(1 − θ) |Δ|``
+        (Hairer and Wanner, IV.8), or the update itself, is within ``tol`` of the
+        accelerations' scale; two residuals per step in practice. Returns
         ``(v̇, d̈, q, v, d, ḋ, τ, kins)``; the torques and kinematics at the
         converged state are the last evaluated ones carried through the last
         (tolerance-sized) update to first order.
         """
         pin, model = self.pin, self.model
-        links, free, nF, tol = self.links, self.free, self.nF, self.tol
+        links, free, nF, tol, all_free = self.links, self.free, self.nF, self.tol, self.all_free
         vdot = vdot.copy()
         ddds = dict(ddds)
-        need = self.refresh or self.key != (cd, cv)
-        fresh = False  # the Jacobian was built in this step
         last_ratio = math.inf
         size, dvF = 0.0, None
 
@@ -362,27 +397,27 @@ class _Stepper:
         converged = False
         evaluations = 0
         while evaluations < self.max_it:
-            evaluations += 1
             q, v, ds, dds = state(vdot, ddds)
-            tau_need, kins, R_bs, cfs = self.residual(q, v, vdot, ds, dds, ddds)
-            if need:
-                self.jacobian(q, v, vdot, ds, dds, kins, cfs, cd, cv)
-                need, fresh, last_ratio = False, True, math.inf
+            tau_need, kins, R_bs, cfs = self.residual(q, v, vdot, ds, dds, ddds, evaluations == 0)
+            if evaluations == 0:
+                self.jacobian(q, v, vdot, ds, dds, cfs, kins, cd, cv)
+            evaluations += 1
             rhs = tau - tau_need  # −R_r
             SiRs = []
             for k, L in enumerate(links):
-                Jb, lu, piv, _, W1, _ = self.blocks[k]
+                JW, lu, piv, _, _ = self.blocks[k]
                 SiR, _ = _dgbtrs(lu, L.kl, L.kl, R_bs[k], piv)
                 SiRs.append(SiR)
-                rhs -= Jb.T @ (W1 @ SiR[L.node1])
-            scale = max(np.abs(vdot).max(), 1.0)
+                rhs -= JW @ SiR[L.node1]
+            scale = max(max(map(abs, vdot.tolist())), 1.0)
             if nF:
-                dvF = _dgetrs(self.AFF_lu, self.AFF_piv, rhs if self.all_free else rhs[free])[0]
-                size = np.abs(dvF).max()
-                if self.all_free:
+                if all_free:
+                    dvF = _dgetrs(self.AFF_lu, self.AFF_piv, rhs)[0]
                     vdot += dvF
                 else:
+                    dvF = _dgetrs(self.AFF_lu, self.AFF_piv, rhs[free])[0]
                     vdot[free] += dvF
+                size = max(map(abs, dvF.tolist()))
             ratio = size / (tol * scale)
             deltas = []
             for k, L in enumerate(links):
@@ -392,23 +427,18 @@ class _Stepper:
                 deltas.append(delta)
                 x = ddds[L.name] + delta
                 ddds[L.name] = x
-                a_scale = np.abs(x).max() + scale * L.length + 9.81
-                ratio = max(ratio, np.abs(delta).max() / (tol * a_scale))
+                a_scale = _amax(x) + scale * L.length + 9.81
+                ratio = max(ratio, _amax(delta) / (tol * a_scale))
             if ratio <= 1.0:
                 converged = True
                 break
             if math.isfinite(last_ratio):
                 theta = ratio / last_ratio
-                # with the Jacobian of this step the contraction is quadratic and θ
-                # measured on the first update is safe; a stale one's is not
-                if fresh and theta < 1.0 and theta / (1.0 - theta) * ratio <= 1.0:
+                if (theta < 1.0 and theta / (1.0 - theta) * ratio <= 1.0) or (
+                    theta > 0.5 and ratio <= 1e3  # stalled at round-off
+                ):
                     converged = True
                     break
-                if theta > 0.5 and ratio <= 1e3:  # stalled at round-off
-                    converged = True
-                    break
-                if theta > 1e-2 and not fresh:  # a stale Jacobian contracts slowly: rebuild
-                    need = True
             last_ratio = ratio
         if not converged and step:
             raise SimulationError(
@@ -417,20 +447,20 @@ class _Stepper:
                 None,
             )
         self.iterations = evaluations
-        # the next step keeps this Jacobian while it converges in three residuals
-        self.refresh = evaluations > (2 if fresh else 3)
         q, v, ds, dds = state(vdot, ddds)
         # the torques and kinematics at the converged state: the last evaluated ones
         # carried through the last update (linear in d̈; in v̇ to first order)
-        tau_full = tau_need + (self.A0F @ dvF if nF else 0.0)
-        for k, L in enumerate(links):
-            Jb, _, _, _, W1, dkin = self.blocks[k]
-            tau_full -= Jb.T @ (W1 @ deltas[k][L.node1])
-            if nF:
-                x = np.concatenate(kins[k]) + dkin @ dvF
-                kins[k] = (tuple(x[0:3]), tuple(x[3:6]), tuple(x[6:9]), tuple(x[9:12]),
-                           tuple(x[12:15]))  # fmt: skip
-        tau_full[free] = tau[free]  # a free joint's torque is the applied one
+        if all_free:
+            tau_full = tau.copy()  # a free joint's torque is the applied one
+        else:
+            tau_full = tau_need + (self.A0F @ dvF if nF else 0.0)
+            for k, L in enumerate(links):
+                tau_full -= self.blocks[k][0] @ deltas[k][L.node1]
+            tau_full[free] = tau[free]
+        kins = [np.array(kin) for kin in kins]
+        if nF:
+            for k in range(len(links)):
+                kins[k] += self.blocks[k][4] @ dvF
         return vdot, ddds, q, v, ds, dds, tau_full, kins
 
 
@@ -456,6 +486,22 @@ def _kinds_of_torque(torques, nv: int):
             f"a callable tau(t) or a controller tau(t, state); got shape {tau.shape}"
         )
     return "array", tau
+
+
+def _step_coefficients(h, am, af, gam, beta) -> np.ndarray:
+    """``(3, 3)``: ``[U0; V0; a_c] = C @ [v_n; v̇_n; a_n]`` of one Arnold–Brüls step.
+
+    With ``a_c = (α_f v̇_n − α_m a_n)/(1 − α_m)`` (so that ``a = ca v̇ + a_c``),
+    ``q = q_n ⊕ (U0 + cd v̇)``, ``U0 = h v_n + h²((½ − β) a_n + β a_c)`` and
+    ``v = V0 + cv v̇``, ``V0 = v_n + h((1 − γ) a_n + γ a_c)``; the beams use the same
+    rows on ``(ḋ_n, d̈_n, a_n)`` with ``d_n`` added to the first.
+    """
+    e = np.array([0.0, af, -am]) / (1.0 - am)  # a_c
+    return np.array([
+        [h, 0.0, (0.5 - beta) * h * h] + h * h * beta * e,
+        [1.0, 0.0, (1.0 - gam) * h] + h * gam * e,
+        e,
+    ])  # fmt: skip
 
 
 def _alpha_coefficients(rho_inf: float):
@@ -567,7 +613,7 @@ def simulate_coupled(
                 f"torques at t = {t:g} s must be {nv} numbers (one per joint velocity), got "
                 f"shape {tau.shape}"
             )
-        if not np.all(np.isfinite(tau)):
+        if not math.isfinite(tau.sum()) and not np.isfinite(tau).all():
             raise ValueError(f"torques at t = {t:g} s are not finite: {tau.tolist()}")
         return tau
 
@@ -596,6 +642,7 @@ def simulate_coupled(
     out_d = {L.name: [[ds[L.name].copy(), dds[L.name].copy(), ddds[L.name].copy()]] for L in links}
     out_kin = {L.name: [kins[k]] for k, L in enumerate(links)}
     status, message, error = "completed", "", None
+    h_coef = None
     try:
         with single_thread(), np.errstate(over="ignore", invalid="ignore"):
             for k in range(1, n_steps + 1):
@@ -612,18 +659,15 @@ def simulate_coupled(
                     ) from exc
                 # Arnold–Brüls: a = ca x + a_c for the new accelerations x, and the
                 # positions and rates affine in x (U0, V0, D0, DD0 with slopes cd, cv)
-                cd, cv = hk * hk * beta * ca, hk * gam * ca
-                c1, c2 = (0.5 - beta) * hk * hk, (1.0 - gam) * hk
-                a_c = (af * vdot - am * a_r) / (1.0 - am)
-                U0 = hk * v + c1 * a_r + hk * hk * beta * a_c
-                V0 = v + c2 * a_r + hk * gam * a_c
+                if hk != h_coef:
+                    h_coef, coef = hk, _step_coefficients(hk, am, af, gam, beta)
+                    cd, cv = hk * hk * beta * ca, hk * gam * ca
+                U0, V0, a_c = coef @ np.array([v, vdot, a_r])
                 D0, DD0, ab_c = {}, {}, {}
                 for L in links:
                     nm = L.name
-                    x_c = (af * ddds[nm] - am * a_b[nm]) / (1.0 - am)
-                    ab_c[nm] = x_c
-                    D0[nm] = ds[nm] + hk * dds[nm] + c1 * a_b[nm] + hk * hk * beta * x_c
-                    DD0[nm] = dds[nm] + c2 * a_b[nm] + hk * gam * x_c
+                    D0[nm], DD0[nm], ab_c[nm] = coef @ np.array([dds[nm], ddds[nm], a_b[nm]])
+                    D0[nm] += ds[nm]
                 guess, imposed = vdot, None
                 if pres_idx.size:  # prescribed joints follow the trajectory exactly
                     qt, vt, at = trajectory.evaluate(t_new)
@@ -636,9 +680,7 @@ def simulate_coupled(
                 a_r = ca * vdot + a_c
                 a_b = {nm: ca * ddds[nm] + ab_c[nm] for nm in ab_c}
                 t = t_new
-                if not (
-                    np.all(np.isfinite(q)) and all(np.all(np.isfinite(x)) for x in ds.values())
-                ):
+                if not math.isfinite(q.sum() + sum(x.sum() for x in ds.values())):
                     raise SimulationError(f"the solution turned non-finite at t = {t:g} s", None)
                 if k % output_every == 0 or k == n_steps:
                     out_t.append(t)
@@ -662,7 +704,7 @@ def simulate_coupled(
         placements = np.stack([_placement(model, data, L, qk, pin) for qk in out_q])
         responses[L.name] = Response(
             model=L.model, t=T, d=arr[:, 0], d_dot=arr[:, 1], d_ddot=arr[:, 2],
-            kinematics=np.array(out_kin[L.name], dtype=float), status=status, message=message,
+            kinematics=np.array(out_kin[L.name]).reshape(-1, 5, 3), status=status, message=message,
             info={"motion": {"type": "coupled", "robot": robot.name}, "dt": h, "t_end": t_end,
                   "steps": len(out_t) - 1, "rho_inf": rho_inf},
             placements=placements,
