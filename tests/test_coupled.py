@@ -136,3 +136,89 @@ def test_a_controller_reads_the_links_deformation():
     assert len(seen) == 51  # t = 0 and each of the 50 steps
     assert res.torques[-1, 0] == pytest.approx(0.5)  # a free joint's torque is the applied one
     assert abs(seen[-1][2]) > 0  # the forearm did bend
+
+
+def _cantilever_modes(n, L, rhoA, EI, a):
+    """The first ``n`` clamped-free Euler–Bernoulli modes of a uniform beam, mass-normalised
+    (∫ρA φ² = 1): ``(ω_k, b_k = ∫ρA (a + x) φ_k, φ_k(L))``, by 400-point Gauss–Legendre
+    quadrature of the exact mode shapes (written in a form without cancellation)."""
+    from scipy.optimize import brentq
+
+    xg, wg = np.polynomial.legendre.leggauss(400)
+    x, wq = 0.5 * L * (xg + 1.0), 0.5 * L * wg
+    out = []
+    for k in range(n):  # roots of 1 + cos βL cosh βL = 0, near (k + ½)π
+        bl = brentq(lambda b: 1.0 + np.cos(b) * np.cosh(b), (k + 0.5) * np.pi - 0.6,
+                    (k + 0.5) * np.pi + 0.6)  # fmt: skip
+        den = np.sinh(bl) + np.sin(bl)
+        sig = (np.cosh(bl) + np.cos(bl)) / den
+        one_m_sig = (np.sin(bl) - np.cos(bl) - np.exp(-bl)) / den  # 1 − σ
+
+        def phi(xx, z=bl / L, s=sig, r=one_m_sig):
+            zx = z * xx  # cosh − σ sinh = e^{−z}(1 + σ)/2 + e^{z}(1 − σ)/2
+            return (np.exp(-zx) * (1 + s) + np.exp(zx) * r) / 2 - np.cos(zx) + s * np.sin(zx)
+
+        c = 1.0 / np.sqrt(np.sum(wq * rhoA * phi(x) ** 2))
+        out.append(((bl / L) ** 2 * np.sqrt(EI / rhoA), c * np.sum(wq * rhoA * (a + x) * phi(x)),
+                    c * phi(L)))  # fmt: skip
+    return np.array(out).T
+
+
+def _hub_modal(n, t, torque, *, L=10.0, rhoA=1.2, EI=1.4e4, a=0.3, I_hub=0.3):
+    """Hub angle and tip deflection of the linear hub + cantilever model with ``n`` modes.
+
+    Kinetic energy ½ I_hub θ̇² + ½ ∫ρA ((a + x) θ̇ + v̇)², strain energy ½ ∫EI v''²,
+    v = Σ φ_k η_k (no axial motion, no centrifugal stiffening: small amplitudes):
+
+        (I_hub + ∫ρA (a + x)²) θ̈ + Σ b_k η̈_k = τ,     b_k θ̈ + η̈_k + ω_k² η_k = 0,
+
+    integrated by solve_ivp (DOP853, rtol 1e-11)."""
+    from scipy.integrate import solve_ivp
+
+    w, b, tip = _cantilever_modes(n, L, rhoA, EI, a)
+    M = np.eye(n + 1)
+    M[0, 0] = I_hub + rhoA * ((a + L) ** 3 - a**3) / 3
+    M[0, 1:] = M[1:, 0] = b
+    Minv, K = np.linalg.inv(M), np.diag(np.r_[0.0, w**2])
+
+    def f(s, y):
+        x, xd = y[: n + 1], y[n + 1 :]
+        return np.r_[xd, Minv @ (np.r_[torque(s), np.zeros(n)] - K @ x)]
+
+    sol = solve_ivp(f, (0.0, t[-1]), np.zeros(2 * n + 2), t_eval=t, method="DOP853",
+                    rtol=1e-11, atol=1e-13, max_step=0.01)  # fmt: skip
+    return sol.y[0], tip @ sol.y[1 : n + 1], w
+
+
+def test_a_torque_driven_hub_beam_follows_the_linear_modal_equations():
+    # Oracle: Cannon & Schmitz's single flexible link on a torque-driven hub, as the
+    # linear equations of the hub angle and the exact cantilever modes (_hub_modal,
+    # independent of flexlink), under a smooth torque pulse τ = 20 sin²(πt/0.5) N·m for
+    # 0.5 s: the hub turns 0.045 rad, the tip deflects 5 cm (v/L = 5e-3), Ω ≤ 0.05 rad/s.
+    # Tolerances: (1) modal truncation: with two modes the tip is 5 % off (the higher
+    # modes' quasi-static share), so 8 modes are used and their truncation is measured
+    # against 12 here (5e-5 of the tip measured; asserted < 2e-4); (2) the average-
+    # acceleration rule at h = 1 ms shifts mode k's frequency by (ω_k h)²/12: for mode 2
+    # (ω = 23.8 rad/s) 4.7e-5, a phase lag of 4.5e-3 rad after 4 s on a mode carrying a
+    # fraction of the tip motion (measured 7e-4 of the tip, 6e-5 of the hub angle, both
+    # dropping ~4x at h/2); (3) the small-amplitude terms left out of the modal model
+    # (centrifugal stiffening Ω²/ω₁² = 1.6e-4, axial coupling (v/L)² = 3e-5). Sum: 2e-3
+    # of the tip, 3e-4 of the hub angle.
+    robot = fl.robots.load("hub_beam")
+    T, tau0 = 0.5, 20.0
+
+    def torque(t):
+        return tau0 * np.sin(np.pi * t / T) ** 2 if t < T else 0.0
+
+    res = fl.simulate_robot(robot, t_end=4.0, dt=1e-3, torques=lambda t: np.array([torque(t)]),
+                            output_every=10)  # fmt: skip
+    th8, tip8, w = _hub_modal(8, res.t, torque)
+    th12, tip12, _ = _hub_modal(12, res.t, torque)
+    _, tip2, _ = _hub_modal(2, res.t, torque)
+    assert w[:2] == pytest.approx([3.7977, 23.800], rel=1e-4)
+    assert np.abs(tip2 - tip12).max() > 0.03 * np.abs(tip12).max()  # two modes: 5 % off
+    assert np.abs(tip8 - tip12).max() < 2e-4 * np.abs(tip12).max()  # eight: truncation
+    theta, tip = res.q[:, 0], res.responses["beam"].tip("v")
+    assert 0.04 < np.abs(theta).max() < 0.05 and 0.04 < np.abs(tip).max() < 0.06
+    np.testing.assert_allclose(theta, th8, rtol=0, atol=3e-4 * np.abs(th8).max())
+    np.testing.assert_allclose(tip, tip8, rtol=0, atol=2e-3 * np.abs(tip8).max())
