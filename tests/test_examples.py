@@ -109,3 +109,46 @@ def test_ur5_example_starts_on_the_cantilever_sag():
     EI, muGA = E * sec.Iy, sec.shear_factor * G * sec.A
     sag = P * L**3 / (3 * EI) + P * L / muGA + q * L**4 / (8 * EI) + q * L**2 / (2 * muGA)
     assert np.hypot(r.tip("v")[0], r.tip("w")[0]) == pytest.approx(sag, rel=1e-5)
+
+
+def test_torque_hub_swings_about_the_rigid_answer_and_rings_at_the_hub_beam_mode():
+    # Claims: after a zero-impulse torque pulse the hub swings about the rigid answer's end
+    # angle, and the beam rings at the first mode of the free hub + beam. Oracles: (1) the
+    # momentum balance I_t θ + Σ b_k η_k = ∫∫τ makes the hub's mean over whole periods the
+    # rigid end angle (from_torques on the rigid model, independent of the coupled solver),
+    # up to the higher modes' share and the averaging window: 1 %; (2) the first
+    # eigenfrequency of the linear hub + 10 cantilever-mode model (test_coupled's exact
+    # modes): 2.4908 Hz; zero crossings over 2.5 s after the pulse resolve it to a few 1e-3
+    # (the second mode at 8 Hz shifts crossings a little): 1 %.
+    import scipy.linalg as sl
+    from test_coupled import _cantilever_modes
+
+    out = _example("torque_hub")["compute"](dt=1e-3, t_end=4.0)
+    assert out["mean_after_deg"] == pytest.approx(out["rigid_end_deg"], rel=1e-2)
+    assert out["hub_swing_deg"] > 0.1 * out["rigid_end_deg"]  # the hub does swing
+    w, b, _ = _cantilever_modes(10, 10.0, 1.2, 1.4e4, 0.3)
+    M = np.eye(11)
+    M[0, 0] = 0.3 + 1.2 * (10.3**3 - 0.3**3) / 3
+    M[0, 1:] = M[1:, 0] = b
+    f1 = np.sqrt(sl.eigh(np.diag(np.r_[0.0, w**2]), M, eigvals_only=True)[1]) / (2 * np.pi)
+    assert f1 == pytest.approx(2.4908, abs=1e-3)
+    assert out["ring_hz"] == pytest.approx(f1, rel=1e-2)
+
+
+def test_arm_control_strain_feedback_cuts_the_residual_vibration(tmp_path):
+    # Claim: the filtered strain-rate feedback on the elbow reduces the residual tip
+    # vibration (max |v_tip| from 0.2 s after the move) by a factor of about 15 (measured
+    # 14.7 over 1.5 s and 3 s); asserted > 8. Both runs track the move (end error < 20 mrad),
+    # and a free joint's reported torque is the controller's (the torque applied).
+    out = _example("arm_control")["compute"](t_end=1.5)
+    assert out["reduction"] > 8.0
+    assert out["pd"]["residual_tip_mm"] > 5.0  # there is a vibration to reduce
+    for key in ("pd", "strain"):
+        assert out[key]["end_error_mrad"] < 20.0
+    res = out["strain"]["result"]
+    assert res.status == "completed" and res.notes == ["two-way coupled, torque-driven run"]
+    pytest.importorskip("meshcat", reason="the viewer extra is not installed")
+    from flexlink.viewer import export_html  # the viewer draws a coupled result as well
+
+    html = export_html(res, tmp_path / "arm.html", scale=5.0).read_text()
+    assert "planar_two_link" in html and len(html) > 100_000
