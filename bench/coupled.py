@@ -4,12 +4,16 @@ The shipped ``planar_two_link`` robot with its forearm at 10 elements, driven by
 joint torques (every joint free, two-way coupled), beside the one-way run of the
 same arm along the trajectory the coupled run produced (prescribed motion), in
 one process. The issue's target is at least 5,000 steps/s for the coupled run.
+Each run is timed three times and the best kept (the machine's other load
+shows as spread); the coupled step's residual evaluations per step are
+printed beside it.
 
 Run:  python bench/coupled.py
 """
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -30,16 +34,36 @@ def main() -> None:
 
     t_end, dt = 1.0, 1e-3
     fl.simulate_robot(robot, t_end=0.02, dt=dt, torques=tau)  # warm the caches
-    t0 = time.perf_counter()
-    res = fl.simulate_robot(robot, t_end=t_end, dt=dt, torques=tau)
-    wall = time.perf_counter() - t0
+    from flexlink.engine import coupled
+
+    counts = []
+    solve = coupled._Stepper.solve
+
+    def counting(self, *args, **kwargs):
+        out = solve(self, *args, **kwargs)
+        counts.append(self.iterations)
+        return out
+
+    wall = math.inf
+    for _ in range(3):
+        counts.clear()
+        coupled._Stepper.solve = counting
+        try:
+            t0 = time.perf_counter()
+            res = fl.simulate_robot(robot, t_end=t_end, dt=dt, torques=tau)
+            wall = min(wall, time.perf_counter() - t0)
+        finally:
+            coupled._Stepper.solve = solve
     steps = round(t_end / dt)
     traj = fl.JointTrajectory.from_samples(robot.model, res.t, res.q, kind="cubic")
-    t0 = time.perf_counter()
-    fl.simulate_robot(robot, traj, t_end=t_end, dt=dt)
-    wall_1 = time.perf_counter() - t0
+    wall_1 = math.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        fl.simulate_robot(robot, traj, t_end=t_end, dt=dt)
+        wall_1 = min(wall_1, time.perf_counter() - t0)
     print("planar two-link arm, 10-element flexible forearm, dt = 1 ms, 1 s")
-    print(f"  two-way coupled, torque-driven  {steps / wall:10,.0f} steps/s  (target >= 5,000)")
+    print(f"  two-way coupled, torque-driven  {steps / wall:10,.0f} steps/s  (target >= 5,000; "
+          f"{np.mean(counts[1:]):.2f} residuals and one Jacobian per step)")  # fmt: skip
     print(f"  one-way, prescribed motion      {steps / wall_1:10,.0f} steps/s")
     try:
         import exudyn  # noqa: F401

@@ -222,3 +222,33 @@ def test_a_torque_driven_hub_beam_follows_the_linear_modal_equations():
     assert 0.04 < np.abs(theta).max() < 0.05 and 0.04 < np.abs(tip).max() < 0.06
     np.testing.assert_allclose(theta, th8, rtol=0, atol=3e-4 * np.abs(th8).max())
     np.testing.assert_allclose(tip, tip8, rtol=0, atol=2e-3 * np.abs(tip8).max())
+
+
+def test_the_effective_mass_matrix_is_symmetric():
+    # Oracle: one kinetic energy (docs/theory.md, Two-way coupling). At h → 0 the Newton
+    # matrix of the free joints, the beams' d̈ eliminated through the clamped-row wrench,
+    # is the robot's effective mass matrix: symmetric, and below the rigid model's
+    # (crba with the beams appended rigidly) by the elastic participation, a positive
+    # semi-definite matrix. Euler–Bernoulli links: symmetric to round-off (1e-18
+    # measured; 1e-12). The UR5's Timoshenko tube has a sectional rotary inertia that its
+    # rigid-motion loads leave out (theory.md §13a): asymmetric by that share,
+    # (r/L)² ~ 1e-5 (measured 1.8e-5); 1e-4.
+    from flexlink.engine.coupled import _Link, _Stepper
+    from flexlink.engine.torques import rigid_model
+
+    for name, asym in (("planar_two_link", 1e-12), ("hub_beam", 1e-12), ("ur5_flexible", 1e-4)):
+        robot = fl.robots.load(name)
+        model, nv = robot.model, robot.model.nv
+        q = np.linspace(0.3, 0.9, model.nq)
+        links = [_Link(robot, lk, lk.model, None) for lk in robot.links]
+        st = _Stepper(robot, links, np.arange(nv), np.array([], dtype=int), 1e-9, 12)
+        zero = {L.name: np.zeros(L.n) for L in links}
+        v = np.zeros(nv)
+        _, kins, _, cfs = st.residual(q, v, v, zero, zero, zero, True)
+        st.jacobian(q, v, v, zero, zero, cfs, kins, 0.0, 0.0)
+        A = st.A
+        assert np.abs(A - A.T).max() < asym * np.abs(A).max(), name
+        rigid = rigid_model(robot)
+        M = pin.crba(rigid, rigid.createData(), q)
+        M = np.triu(M) + np.triu(M, 1).T
+        assert np.linalg.eigvalsh(M - 0.5 * (A + A.T)).min() > -1e-12 * np.abs(M).max(), name

@@ -354,8 +354,8 @@ class _Stepper:
                 blocks.append((JW, lu, piv, SiB, dkin))
             else:
                 blocks.append((JW, lu, piv, SiB[:, F], dkin[:, F]))
+        self.A = A = A0 + schur  # the robot's effective Jacobian, the beams eliminated
         if self.nF:
-            A = A0 + schur
             self.AFF_lu, self.AFF_piv, info = _dgetrf(A if all_free else A[self.FF])
             if info != 0:
                 raise SimulationError("the coupled Jacobian of the free joints is singular", None)
