@@ -66,9 +66,14 @@ def main() -> None:
           f"{np.mean(counts[1:]):.2f} residuals and one Jacobian per step)")  # fmt: skip
     print(f"  one-way, prescribed motion      {steps / wall_1:10,.0f} steps/s")
     try:
-        import exudyn  # noqa: F401
+        import exudyn
 
-        print("  Exudyn is installed; its comparison case is not written yet")
+        print(
+            f"  Exudyn {exudyn.__version__} is installed; no comparison is printed: the same arm "
+            "in Exudyn (rigid bodies + an ANCFCable2D forearm) does not run yet, its cable's "
+            "clamp to the turning elbow body (ObjectJointGeneric, or Revolute2D + Prismatic2D, "
+            "on the cable's rigid marker) does not solve"
+        )
     except ImportError:
         print("  Exudyn not installed (pip install '.[bench]') : no comparison printed")
 
