@@ -20,7 +20,11 @@ included) and velocity ``v``, and every flexible link's deformation ``d``.
   on the accelerations ``(v̇, d̈)``: each beam block stays banded, bordered by
   the robot's free coordinates, and is eliminated by a Schur complement (a few
   banded solves and one small dense solve per iteration; never one dense
-  matrix).
+  matrix). The Jacobian is the residual's true derivative (Pinocchio's kinematic
+  and RNEA derivatives for the robot's side, the motion scalars' dependence on
+  ``q``, ``v``, ``v̇`` and gravity's turn for the beams'), built once per step;
+  the iterations stop on the Hairer–Wanner estimate of the error left, two
+  residuals per step in practice (``docs/theory.md``, "Two-way coupling").
 
 Joints may be free (driven by torques) or prescribed (following a joint
 trajectory); a prescribed joint's torque is an output.
@@ -385,13 +389,18 @@ class _Stepper:
         last_ratio = math.inf
         size, dvF = 0.0, None
 
+        names = [L.name for L in links]
+        base = {nm: np.array([D0[nm], DD0[nm]]) for nm in names}  # d, ḋ = base + (cd, cv) d̈
+        slopes = np.array([[cd], [cv]])
+
         def state(vdot, ddds):
             q = pin.integrate(model, q_n, U0 + cd * vdot) if cd else q_n.copy()
             v = V0 + cv * vdot
             if imposed is not None:
                 q, v = _impose(model, q, v, imposed[0], imposed[1], self.pres, pin)
-            ds = {L.name: D0[L.name] + cd * ddds[L.name] for L in links}
-            dds = {L.name: DD0[L.name] + cv * ddds[L.name] for L in links}
+            ds, dds = {}, {}
+            for nm in names:
+                ds[nm], dds[nm] = base[nm] + slopes * ddds[nm]
             return q, v, ds, dds
 
         converged = False
@@ -421,9 +430,7 @@ class _Stepper:
             ratio = size / (tol * scale)
             deltas = []
             for k, L in enumerate(links):
-                delta = -SiRs[k]
-                if nF:
-                    delta -= self.blocks[k][3] @ dvF
+                delta = -(SiRs[k] + self.blocks[k][3] @ dvF) if nF else -SiRs[k]
                 deltas.append(delta)
                 x = ddds[L.name] + delta
                 ddds[L.name] = x
@@ -682,15 +689,14 @@ def simulate_coupled(
                 t = t_new
                 if not math.isfinite(q.sum() + sum(x.sum() for x in ds.values())):
                     raise SimulationError(f"the solution turned non-finite at t = {t:g} s", None)
-                if k % output_every == 0 or k == n_steps:
+                if k % output_every == 0 or k == n_steps:  # (each step's arrays are new)
                     out_t.append(t)
-                    out_q.append(q.copy())
-                    out_v.append(v.copy())
-                    out_a.append(vdot.copy())
+                    out_q.append(q)
+                    out_v.append(v)
+                    out_a.append(vdot)
                     out_tau.append(tau_full)
                     for j, L in enumerate(links):
-                        out_d[L.name].append([ds[L.name].copy(), dds[L.name].copy(),
-                                              ddds[L.name].copy()])  # fmt: skip
+                        out_d[L.name].append([ds[L.name], dds[L.name], ddds[L.name]])
                         out_kin[L.name].append(kins[j])
     except (SimulationError, ValueError) as exc:
         status, message, error = "failed", str(exc), exc
