@@ -236,7 +236,7 @@ class _Stepper:
         for ``v̇`` with the links' root wrenches (its residual is ``τ_need − τ``), each
         link's kinematics (15 numbers: ``V_O, ω, Ā_O, α, g``), beam residual
         ``M d̈ + C ḋ + K d − F`` and motion coefficients (``derivatives``: the kinematics
-        data also gets their derivatives, for :meth:`jacobian`)."""
+        and ``rnea`` data also get their derivatives, for :meth:`jacobian`)."""
         pin = self.pin
         if derivatives:
             pin.computeForwardKinematicsDerivatives(self.model, self.dk, q, v, vdot)
@@ -269,7 +269,11 @@ class _Stepper:
         if self.shared:
             for j, f in self.fsum.items():
                 self.fext[j].vector = f
-        tau_need = np.array(pin.rnea(self.model, self.dr, q, v, vdot, self.fext))
+        if derivatives:  # rnea's derivatives (for the Jacobian) give rnea's torque too
+            pin.computeRNEADerivatives(self.model, self.dr, q, v, vdot, self.fext)
+            tau_need = np.array(self.dr.tau)
+        else:
+            tau_need = np.array(pin.rnea(self.model, self.dr, q, v, vdot, self.fext))
         return tau_need, kins, R_bs, cfs
 
     # -- the Jacobian
@@ -305,7 +309,8 @@ class _Stepper:
 
     def jacobian(self, q, v, vdot, ds, dds, cfs, kins, cd, cv) -> None:
         """Build and factorise the Jacobian at an iterate whose :meth:`residual` was
-        the last evaluated, with ``derivatives`` (its root wrenches are still in ``fext``).
+        the last evaluated, with ``derivatives`` (the kinematic and RNEA derivatives,
+        the root wrenches held in their joint frames, are in the data).
 
         ``∂R_b/∂v̇ = B`` (the beam residual through the motion coefficients),
         ``∂R_b/∂d̈ = S = M + cv C + cd K``; ``∂w/∂v̇ = W_a``, ``∂w/∂d̈ = W``;
@@ -313,12 +318,11 @@ class _Stepper:
         their joint frames. Each ``S`` is factorised once and eliminated:
         ``A = ∂τ/∂v̇ − Σ J_bᵀ W_a + Σ J_bᵀ W S⁻¹ B`` on the free coordinates.
         """
-        pin, model, nv = self.pin, self.model, self.nv
+        nv = self.nv
         if self.key != (cd, cv):  # [dvel | dacc | J] from [∂v/∂q, ∂a/∂q, ∂a/∂v, J]
             m = np.array([[cd, 0.0, 0.0], [0.0, cd, 0.0], [0.0, cv, 0.0], [cv, 1.0, 1.0]])
             self.mix, self.key = np.kron(m, np.eye(nv)), (cd, cv)
-        dr = self.dr
-        pin.computeRNEADerivatives(model, dr, q, v, vdot, self.fext)
+        dr = self.dr  # computeRNEADerivatives done by the residual
         if nv == 1:
             M, dv, dq = (np.asarray(x).reshape(1, 1) for x in (dr.M, dr.dtau_dv, dr.dtau_dq))
         else:
