@@ -244,8 +244,8 @@ def test_the_effective_mass_matrix_is_symmetric():
         st = _Stepper(robot, links, np.arange(nv), np.array([], dtype=int), 1e-9, 12)
         zero = {L.name: np.zeros(L.n) for L in links}
         v = np.zeros(nv)
-        _, kins, _, cfs = st.residual(q, v, v, zero, zero, zero, True)
-        st.jacobian(q, v, v, zero, zero, cfs, kins, 0.0, 0.0)
+        pre = st.residual(q, v, v, zero, zero, zero, True, 0.0, 0.0)[3]
+        st.jacobian(zero, zero, pre, 0.0, 0.0)
         A = st.A
         assert np.abs(A - A.T).max() < asym * np.abs(A).max(), name
         rigid = rigid_model(robot)

@@ -231,27 +231,42 @@ class _Stepper:
                         wx * wz, wy * wz, Ax - gx, Ay - gy, Az - gz])  # fmt: skip
         return kin, q16
 
-    def residual(self, q, v, vdot, ds, dds, ddds, derivatives=False):
-        """``(τ_need, kins, R_b, coefficients)`` at one iterate: the torque the robot needs
-        for ``v̇`` with the links' root wrenches (its residual is ``τ_need − τ``), each
-        link's kinematics (15 numbers: ``V_O, ω, Ā_O, α, g``), beam residual
-        ``M d̈ + C ḋ + K d − F`` and motion coefficients (``derivatives``: the kinematics
-        and ``rnea`` data also get their derivatives, for :meth:`jacobian`)."""
-        pin = self.pin
+    def residual(self, q, v, vdot, ds, dds, ddds, derivatives=False, cd=0.0, cv=0.0):
+        """``(τ_need, kins, R_b, pre)`` at one iterate: the torque the robot needs for
+        ``v̇`` with the links' root wrenches (its residual is ``τ_need − τ``), each link's
+        kinematics (15 numbers: ``V_O, ω, Ā_O, α, g``) and beam residual
+        ``M d̈ + C ḋ + K d − F``. With ``derivatives`` the kinematics and ``rnea`` data also
+        get their derivatives and each link's ``pre`` holds what :meth:`jacobian` needs
+        (the derivative bands come out of the residual's own product)."""
+        pin, nv = self.pin, self.nv
         if derivatives:
+            if self.key != (cd, cv):  # [dvel | dacc | J] from [∂v/∂q, ∂a/∂q, ∂a/∂v, J]
+                m = np.array([[cd, 0.0, 0.0], [0.0, cd, 0.0], [0.0, cv, 0.0], [cv, 1.0, 1.0]])
+                self.mix, self.key = np.kron(m, np.eye(nv)), (cd, cv)
             pin.computeForwardKinematicsDerivatives(self.model, self.dk, q, v, vdot)
         else:
             pin.forwardKinematics(self.model, self.dk, q, v, vdot)
         if self.shared:
             for f in self.fsum.values():
                 f[:] = 0.0
-        kins, R_bs, cfs = [], [], []
+        kins, R_bs, pre = [], [], []
         for L in self.links:
             kin, q16 = self._kinematics(L)
             r, n, nl, n1 = L.r, L.n, L.nl, L.node1
             cf = L.MAP @ q16
             d, dd, ddd = ds[L.name], dds[L.name], ddds[L.name]
-            bands = cf[: 2 * r].reshape(2, r) @ L.CB  # K and C, and T × their root blocks
+            if derivatives:  # rows K, C, S = M + cv C + cd K, K and C along ∂q16/∂v̇
+                dkin, dq16, Jb = self._dkin(L, kin, cd)
+                cdir = L.MAP @ dq16  # (2r + 15, nv)
+                coefs = np.empty((3 + 2 * nv, r))
+                coefs[:2] = cf[: 2 * r].reshape(2, r)
+                coefs[2] = cd * cf[:r] + cv * cf[r : 2 * r]
+                coefs[2, 0] += 1.0
+                coefs[3:] = cdir[: 2 * r].reshape(2, r, nv).transpose(0, 2, 1).reshape(2 * nv, r)
+                bands = coefs @ L.CB  # and T × their root blocks
+                pre.append((bands, cdir, dkin, Jb))
+            else:
+                bands = cf[: 2 * r].reshape(2, r) @ L.CB  # K and C, and T × their root blocks
             FF = cf[2 * r :] @ L.LR
             R_b = L.gbmv(L.mass_T, ddd, -FF[:n])
             R_b = L.gbmv(bands[1, :nl].reshape(L.shape).T, dd, R_b)
@@ -265,7 +280,6 @@ class _Stepper:
                 self.fext[L.joint].vector = f
             kins.append(kin)
             R_bs.append(R_b)
-            cfs.append(cf)
         if self.shared:
             for j, f in self.fsum.items():
                 self.fext[j].vector = f
@@ -274,7 +288,7 @@ class _Stepper:
             tau_need = np.array(self.dr.tau)
         else:
             tau_need = np.array(pin.rnea(self.model, self.dr, q, v, vdot, self.fext))
-        return tau_need, kins, R_bs, cfs
+        return tau_need, kins, R_bs, pre
 
     # -- the Jacobian
 
@@ -307,10 +321,10 @@ class _Stepper:
         D = Q @ W
         return D[:15], D[15:], Y[:, 2 * nv :]
 
-    def jacobian(self, q, v, vdot, ds, dds, cfs, kins, cd, cv) -> None:
-        """Build and factorise the Jacobian at an iterate whose :meth:`residual` was
-        the last evaluated, with ``derivatives`` (the kinematic and RNEA derivatives,
-        the root wrenches held in their joint frames, are in the data).
+    def jacobian(self, ds, dds, pre, cd, cv) -> None:
+        """Build and factorise the Jacobian at the iterate whose :meth:`residual` was
+        the last evaluated, with ``derivatives`` (its ``pre``; the kinematic and RNEA
+        derivatives, the root wrenches held in their joint frames, are in the data).
 
         ``∂R_b/∂v̇ = B`` (the beam residual through the motion coefficients),
         ``∂R_b/∂d̈ = S = M + cv C + cd K``; ``∂w/∂v̇ = W_a``, ``∂w/∂d̈ = W``;
@@ -319,9 +333,6 @@ class _Stepper:
         ``A = ∂τ/∂v̇ − Σ J_bᵀ W_a + Σ J_bᵀ W S⁻¹ B`` on the free coordinates.
         """
         nv = self.nv
-        if self.key != (cd, cv):  # [dvel | dacc | J] from [∂v/∂q, ∂a/∂q, ∂a/∂v, J]
-            m = np.array([[cd, 0.0, 0.0], [0.0, cd, 0.0], [0.0, cv, 0.0], [cv, 1.0, 1.0]])
-            self.mix, self.key = np.kron(m, np.eye(nv)), (cd, cv)
         dr = self.dr  # computeRNEADerivatives done by the residual
         if nv == 1:
             M, dv, dq = (np.asarray(x).reshape(1, 1) for x in (dr.M, dr.dtau_dv, dr.dtau_dq))
@@ -333,14 +344,8 @@ class _Stepper:
         for k, L in enumerate(self.links):
             r, n, nl, n1 = L.r, L.n, L.nl, L.node1
             d, dd = ds[L.name], dds[L.name]
-            dkin, dq16, Jb = self._dkin(L, kins[k], cd)
-            cf = cfs[k]
-            cdir = L.MAP @ dq16  # (2r + 15, nv)
-            coefs = np.empty((1 + 2 * nv, r))
-            coefs[0] = cd * cf[:r] + cv * cf[r : 2 * r]
-            coefs[0, 0] += 1.0  # S = M + cv C + cd K
-            coefs[1:] = cdir[: 2 * r].reshape(2, r, nv).transpose(0, 2, 1).reshape(2 * nv, r)
-            bands = coefs @ L.CB
+            bands, cdir, dkin, Jb = pre[k]
+            bands = bands[2:]  # S, then K and C along each ∂q16/∂v̇
             FD = cdir[2 * r :].T @ L.LR  # (nv, n + 6)
             dirs = bands[1:, :nl].reshape(2 * nv, n, L.ldab)
             B = np.empty((nv, n))
@@ -373,9 +378,10 @@ class _Stepper:
 
     # -- one step
 
-    def solve(self, q_n, U0, V0, cd, cv, D0, DD0, vdot, ddds, tau, imposed, t_new, step):
+    def solve(self, q_n, U0, V0, cd, cv, base, vdot, ddds, tau, imposed, t_new, step):
         """Newton on ``(v̇_F, d̈)`` with ``q = q_n ⊕ (U0 + cd v̇)``, ``v = V0 + cv v̇``,
-        ``d = D0 + cd d̈``, ``ḋ = DD0 + cv d̈`` (``cd = cv = 0``: the state is fixed).
+        ``(d, ḋ) = base + (cd, cv) d̈`` per link, ``base = [D0; DD0]`` (``cd = cv = 0``: the
+        state is fixed).
 
         The Jacobian is built at the first iterate: the contraction is then
         quadratic, and the iterations stop when the error left, estimated from
@@ -394,7 +400,6 @@ class _Stepper:
         size, dvF = 0.0, None
 
         names = [L.name for L in links]
-        base = {nm: np.array([D0[nm], DD0[nm]]) for nm in names}  # d, ḋ = base + (cd, cv) d̈
         slopes = np.array([[cd], [cv]])
 
         def state(vdot, ddds):
@@ -411,9 +416,10 @@ class _Stepper:
         evaluations = 0
         while evaluations < self.max_it:
             q, v, ds, dds = state(vdot, ddds)
-            tau_need, kins, R_bs, cfs = self.residual(q, v, vdot, ds, dds, ddds, evaluations == 0)
-            if evaluations == 0:
-                self.jacobian(q, v, vdot, ds, dds, cfs, kins, cd, cv)
+            first = evaluations == 0
+            tau_need, kins, R_bs, pre = self.residual(q, v, vdot, ds, dds, ddds, first, cd, cv)
+            if first:
+                self.jacobian(ds, dds, pre, cd, cv)
             evaluations += 1
             rhs = tau - tau_need  # −R_r
             SiRs = []
@@ -645,7 +651,18 @@ def simulate_coupled(
     tau = torque_at(0.0, q, v, ds, dds)
     # the initial accelerations: one coupled solve with the state fixed (cd = cv = 0)
     vdot, ddds, q, v, ds, dds, tau_full, kins = stepper.solve(
-        q, None, v, 0.0, 0.0, ds, dds, a0_traj.copy(), ddds, tau, None, 0.0, False
+        q,
+        None,
+        v,
+        0.0,
+        0.0,
+        {nm: np.array([ds[nm], dds[nm]]) for nm in ds},
+        a0_traj.copy(),
+        ddds,
+        tau,
+        None,
+        0.0,
+        False,
     )
     a_r = vdot.copy()
     a_b = {k: x.copy() for k, x in ddds.items()}
@@ -669,16 +686,17 @@ def simulate_coupled(
                         None,
                     ) from exc
                 # Arnold–Brüls: a = ca x + a_c for the new accelerations x, and the
-                # positions and rates affine in x (U0, V0, D0, DD0 with slopes cd, cv)
+                # positions and rates affine in x (U0, V0, [D0; DD0] with slopes cd, cv)
                 if hk != h_coef:
                     h_coef, coef = hk, _step_coefficients(hk, am, af, gam, beta)
                     cd, cv = hk * hk * beta * ca, hk * gam * ca
                 U0, V0, a_c = coef @ np.array([v, vdot, a_r])
-                D0, DD0, ab_c = {}, {}, {}
+                base, ab_c = {}, {}  # per link [D0; DD0] (2, n) and its a_c
                 for L in links:
                     nm = L.name
-                    D0[nm], DD0[nm], ab_c[nm] = coef @ np.array([dds[nm], ddds[nm], a_b[nm]])
-                    D0[nm] += ds[nm]
+                    x = coef @ np.array([dds[nm], ddds[nm], a_b[nm]])
+                    x[0] += ds[nm]
+                    base[nm], ab_c[nm] = x[:2], x[2]
                 guess, imposed = vdot, None
                 if pres_idx.size:  # prescribed joints follow the trajectory exactly
                     qt, vt, at = trajectory.evaluate(t_new)
@@ -686,7 +704,7 @@ def simulate_coupled(
                     guess[pres_idx] = np.asarray(at)[pres_idx]
                     imposed = (np.asarray(qt, dtype=float), np.asarray(vt, dtype=float))
                 vdot, ddds, q, v, ds, dds, tau_full, kins = stepper.solve(
-                    q, U0, V0, cd, cv, D0, DD0, guess, ddds, tau, imposed, t_new, True
+                    q, U0, V0, cd, cv, base, guess, ddds, tau, imposed, t_new, True
                 )
                 a_r = ca * vdot + a_c
                 a_b = {nm: ca * ddds[nm] + ab_c[nm] for nm in ab_c}
