@@ -125,9 +125,8 @@ class _Link:
         self.CB = np.ascontiguousarray(both[rows])  # (r, n ldab + 6p)
         # q16 -> [K's coefficients (r), C's (r), F's (15)] in one product
         self.MAP = np.ascontiguousarray(np.concatenate([Kmap[rows], Gmap[rows], Lmap]))
-        self.LR = np.ascontiguousarray(
-            np.concatenate([model.load_stack, model.root_loads @ T.T], 1)
-        )
+        # −F and −T F_r per load component (a residual starts from −F)
+        self.LR = -np.concatenate([model.load_stack, model.root_loads @ T.T], 1)
         self.mass_T = model.mass_band.T
         self.TMr = T @ model.root_blocks[0]
         nodes = np.array(model.dofs.node_indices(1))
@@ -267,12 +266,12 @@ class _Stepper:
                 pre.append((bands, cdir, dkin, Jb))
             else:
                 bands = cf[: 2 * r].reshape(2, r) @ L.CB  # K and C, and T × their root blocks
-            FF = cf[2 * r :] @ L.LR
-            R_b = L.gbmv(L.mass_T, ddd, -FF[:n])
+            FF = cf[2 * r :] @ L.LR  # (−F, −T F_r)
+            R_b = L.gbmv(L.mass_T, ddd, FF[:n])
             R_b = L.gbmv(bands[1, :nl].reshape(L.shape).T, dd, R_b)
             R_b = L.gbmv(bands[0, :nl].reshape(L.shape).T, d, R_b)
             TK, TC = bands[0, nl:].reshape(6, L.p), bands[1, nl:].reshape(6, L.p)
-            w = L.TMr @ ddd[n1] + TC @ dd[n1] + TK @ d[n1] - FF[n:]
+            w = L.TMr @ ddd[n1] + TC @ dd[n1] + TK @ d[n1] + FF[n:]
             f = w if L.identity else L.XT @ w  # on the parent joint, in its frame
             if self.shared:
                 self.fsum[L.joint] += f
@@ -346,11 +345,11 @@ class _Stepper:
             d, dd = ds[L.name], dds[L.name]
             bands, cdir, dkin, Jb = pre[k]
             bands = bands[2:]  # S, then K and C along each ∂q16/∂v̇
-            FD = cdir[2 * r :].T @ L.LR  # (nv, n + 6)
+            FD = cdir[2 * r :].T @ L.LR  # (nv, n + 6): −F, −T F_r along ∂q16/∂v̇
             dirs = bands[1:, :nl].reshape(2 * nv, n, L.ldab)
             B = np.empty((nv, n))
             for i in range(nv):
-                B[i] = L.gbmv(dirs[nv + i].T, dd, L.gbmv(dirs[i].T, d, -FD[i, :n]))
+                B[i] = L.gbmv(dirs[nv + i].T, dd, L.gbmv(dirs[i].T, d, FD[i, :n].copy()))
             lu, piv, info = _dgbtrf(bands[0, :nl].reshape(L.shape).T, L.kl, L.kl, overwrite_ab=1)
             if info != 0:
                 raise SimulationError(f"the step matrix of link {L.name!r} is singular", None)
@@ -359,7 +358,7 @@ class _Stepper:
             roots = (
                 bands[1:, nl:].reshape(2, nv, 6, L.p) @ np.array([d[n1], dd[n1]])[:, None, :, None]
             )
-            Wa = (roots[0, :, :, 0] + roots[1, :, :, 0] - FD[:, n:]).T  # (6, nv)
+            Wa = (roots[0, :, :, 0] + roots[1, :, :, 0] + FD[:, n:]).T  # (6, nv)
             A0 -= Jb.T @ Wa
             JW = Jb.T @ W1  # (nv, p): ∂τ/∂d̈ on the root node, up to sign
             schur = schur + JW @ SiB[n1]
