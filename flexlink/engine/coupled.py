@@ -20,7 +20,11 @@ included) and velocity ``v``, and every flexible link's deformation ``d``.
   on the accelerations ``(v̇, d̈)``: each beam block stays banded, bordered by
   the robot's free coordinates, and is eliminated by a Schur complement (a few
   banded solves and one small dense solve per iteration; never one dense
-  matrix).
+  matrix). The Jacobian is the residual's true derivative (Pinocchio's kinematic
+  and RNEA derivatives for the robot's side, the motion scalars' dependence on
+  ``q``, ``v``, ``v̇`` and gravity's turn for the beams'), built once per step;
+  the iterations stop on the Hairer–Wanner estimate of the error left, two
+  residuals per step in practice (``docs/theory.md``, "Two-way coupling").
 
 Joints may be free (driven by torques) or prescribed (following a joint
 trajectory); a prescribed joint's torque is an output.
@@ -34,13 +38,19 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import blas, lapack
 
 from .. import _checks
 from .._threads import single_thread
 from ..fe import banded as bd
-from ..fe.model import gyro_map, load_map, motion_scalars, stiffness_map
+from ..fe.model import gyro_map, load_map, stiffness_map
 from ..transient.response import Response, SimulationError
 from ._pin import pinocchio
+
+_dgbmv = blas.dgbmv
+_dgbtrf, _dgbtrs = lapack.dgbtrf, lapack.dgbtrs
+_dgetrf, _dgetrs = lapack.dgetrf, lapack.dgetrs
+_idamax = blas.idamax
 
 
 @dataclass
@@ -77,110 +87,397 @@ class RobotState:
 
 
 class _Link:
-    """One flexible link's data for the coupled step: bands, maps, root rows, the motion."""
+    """One flexible link's constant data for the coupled step, all precomputed.
+
+    The components that ever enter ``K``, ``C`` or the root blocks (the mass
+    always first) are stacked with the root blocks beside the bands, ``CB``, so
+    that one product ``coef @ CB`` gives a band and its root block together; a
+    component whose map rows or whose band are zero is left out (the tip body's,
+    without a tip body), as the core kernel's fold does.
+    """
 
     def __init__(self, robot, link, model, motion) -> None:
         pin = pinocchio()
         self.name, self.link, self.model, self.motion = link.name, link, model, motion
+        self.length = float(link.length)
         n = model.n_dof
-        self.n = n
-        on = 1.0 if model.motion_induced_stiffness else 0.0
-        self.Kmap, self.Gmap, self.Lmap = stiffness_map(on), gyro_map(), load_map()
         comps = model.components
-        self.comps = comps.reshape(comps.shape[0], -1)
-        self.ldab = comps.shape[-1]
-        self.loads = model.load_stack
-        # ∂(C ḋ + K d − F)/∂q_k for every motion scalar: bands and load columns
-        self.Kq = np.tensordot(self.Kmap.T, comps, axes=(1, 0))  # (16, n, ldab) on d
-        self.Cq = np.tensordot(self.Gmap.T, comps, axes=(1, 0))  # (16, n, ldab) on ḋ
-        self.Fq = self.Lmap.T @ self.loads  # (16, n)
-        # root rows: R = M_r a₁ + C_r ḋ₁ + K_r d₁ − F_r, w = T R
+        nc, _, ld = comps.shape
         p = model.dofs.per_node
-        self.node1 = np.array(model.dofs.node_indices(1))
-        self.BK = model.root_blocks.reshape(model.root_blocks.shape[0], p * p)
-        self.p = p
-        self.root_loads = model.root_loads
-        self.BKq = (self.Kmap.T @ self.BK).reshape(16, p, p)
-        self.BCq = (self.Gmap.T @ self.BK).reshape(16, p, p)
-        self.RLq = self.Lmap.T @ self.root_loads  # (16, p)
+        self.n, self.ldab, self.kl, self.nl, self.p = n, ld, (ld - 1) // 3, n * ld, p
+        self.small = n < ld  # the BLAS band wrapper needs n >= 3 kl + 1
+        self.shape = (n, ld)
+        on = 1.0 if model.motion_induced_stiffness else 0.0
+        Kmap, Gmap, Lmap = stiffness_map(on), gyro_map(), load_map()
+        # root rows: R = M_r a₁ + C_r ḋ₁ + K_r d₁ − F_r, w = T R
         s, v, rv, w, rw = (model.dofs.local(nm) for nm in model.dofs.names[:5])
         T = np.zeros((6, p))
         T[0, s] = T[1, v] = T[2, w] = -1.0  # force = −(R_s, R_v, R_w)
         T[4, rw] = 1.0  # moment_y = R_θw  (θ_w = w′ is minus a rotation about y)
         T[5, rv] = -1.0  # moment_z = −R_θv
         self.T = T
-        # the frame Jacobian of b: J_b = Ad(bMf) J_f (LOCAL)
-        self.frame_id = robot.model.getFrameId(link.frame)
+        TB = (T @ model.root_blocks).reshape(nc, 6 * p)  # the root blocks, T applied
+        both = np.concatenate([comps.reshape(nc, -1), TB], 1)
+        used = np.any(both != 0.0, axis=1) & np.any((Kmap != 0.0) | (Gmap != 0.0), axis=1)
+        used[0] = True  # the mass (its map rows are zero: it enters S with weight 1)
+        rows = np.flatnonzero(used)
+        self.r = rows.size
+        self.CB = np.ascontiguousarray(both[rows])  # (r, n ldab + 6p)
+        # q16 -> [K's coefficients (r), C's (r), F's (15)] in one product
+        self.MAP = np.ascontiguousarray(np.concatenate([Kmap[rows], Gmap[rows], Lmap]))
+        # −F and −T F_r per load component (a residual starts from −F)
+        self.LR = -np.concatenate([model.load_stack, model.root_loads @ T.T], 1)
+        self.mass_T = model.mass_band.T
+        self.TMr = T @ model.root_blocks[0]
+        nodes = np.array(model.dofs.node_indices(1))
+        contiguous = np.array_equal(nodes, np.arange(nodes[0], nodes[0] + nodes.size))
+        self.node1 = slice(int(nodes[0]), int(nodes[-1]) + 1) if contiguous else nodes
+        # b in the parent joint j: twist_b = X twist_j, f_j = Xᵀ w_b, R_b = R_j jRb
+        self.frame_id = fid = robot.model.getFrameId(link.frame)
         fMb = pin.SE3(link.root_placement[:3, :3].copy(), link.root_placement[:3, 3].copy())
-        self.Ad_bf = fMb.inverse().action
-        self.jMb = robot.model.frames[self.frame_id].placement * fMb
-        self.joint = int(robot.model.frames[self.frame_id].parentJoint)
+        jMb = robot.model.frames[fid].placement * fMb
+        self.X = np.array(jMb.inverse().action)
+        self.XT = self.X.T.copy()
+        self.Rjb = np.array(jMb.rotation)
+        self.identity = bool(np.array_equal(self.X, np.eye(6)))
+        self.joint = int(robot.model.frames[fid].parentJoint)
 
-    def bands(self, q16):
-        qv = np.asarray(q16)
-        K = (self.Kmap @ qv) @ self.comps
-        C = (self.Gmap @ qv) @ self.comps
-        F = (self.Lmap @ qv) @ self.loads
-        shape = (self.n, self.ldab)
-        return K.reshape(shape), C.reshape(shape), F
-
-    def wrench(self, q16, d, dd, ddd):
-        qv = np.asarray(q16)
-        p = self.p
-        Kr = ((self.Kmap @ qv) @ self.BK).reshape(p, p)
-        Cr = ((self.Gmap @ qv) @ self.BK).reshape(p, p)
-        Mr = self.BK[0].reshape(p, p)
-        n1 = self.node1
-        R = Mr @ ddd[n1] + Cr @ dd[n1] + Kr @ d[n1] - (self.Lmap @ qv) @ self.root_loads
-        return self.T @ R, Mr, Cr, Kr
-
-    def dwrench_dq(self, d, dd):
-        """``∂w/∂q`` (6 × 16) for the motion scalars ``q`` at ``(d, ḋ)``."""
-        n1 = self.node1
-        dR = (np.einsum("kij,j->ki", self.BKq, d[n1]) + np.einsum("kij,j->ki", self.BCq, dd[n1])
-              - self.RLq)  # fmt: skip
-        return self.T @ dR.T
-
-    def dresidual_dvdot(self, d, dd, dq):
-        """``∂(beam residual)/∂v̇`` (n × nv) = ``∂R_b/∂q · ∂q/∂v̇`` at ``(d, ḋ)``."""
-        nv = dq.shape[1]
-        shape = self.Kq.shape
-        Kc = (dq.T @ self.Kq.reshape(16, -1)).reshape((nv,) + shape[1:])
-        Cc = (dq.T @ self.Cq.reshape(16, -1)).reshape((nv,) + shape[1:])
-        return (_batched_matvec(Kc, d) + _batched_matvec(Cc, dd) - dq.T @ self.Fq).T
+    def gbmv(self, band_T, x, y):
+        """``y + A x`` for a band given as its LAPACK layout ``(ldab, n)`` (``y`` is consumed)."""
+        if self.small:
+            return y + bd.matvec(band_T.T, x)
+        n, kl = self.n, self.kl
+        return _dgbmv(n, n, kl, 2 * kl, 1.0, band_T, x, beta=1.0, y=y, overwrite_y=1)
 
 
-def _batched_matvec(bands: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """``A_k x`` for stacked bands ``(m, n, 3 kl + 1)``, shape ``(m, n)``."""
-    m, n, ld = bands.shape
-    kl = (ld - 1) // 3
-    out = np.zeros((m, n))
-    for off in range(-kl, kl + 1):  # off = i − j: A[i, j] = band[j, 2 kl + off]
-        lo, hi = max(0, off), min(n, n + off)
-        out[:, lo:hi] += bands[:, lo - off : hi - off, 2 * kl + off] * x[lo - off : hi - off]
-    return out
+def _q_pattern():
+    """The constant part of ``Q`` (31 × 18) in :meth:`_Stepper._dkin` and the flat
+    indices of its kinematics-dependent entries, in the order ``_dkin`` fills them.
 
-
-def _dq_dvdot(kin, Jb: np.ndarray, cv: float) -> np.ndarray:
-    """``∂q/∂v̇`` (16 × nv): the motion scalars' change with the robot's accelerations.
-
-    ``α = J_ω v̇ + …`` and ``Ā_O = J_v v̇ + … + ω × V_O`` directly; ``ω`` and ``V_O``
-    through ``v_{n+1}`` (``∂v/∂v̇ = cv``), and the products ``ωᵢωⱼ`` and ``ω × V_O``
-    from those (``J̇ v``'s change is left out: it is of the order of ``cv`` times
-    the velocity's own small share).
+    Rows 0–14: ``∂(V_O, ω, Ā_O, α, g)``; rows 15–30: ``∂q16``. Columns of ``W``:
+    0–2 ``dV``, 3–5 ``dω``, 6–8 ``da_O``, 9–11 ``dα``, 12–14 ``J_v``, 15–17 ``J_ω``.
     """
-    V, w = np.asarray(kin[0]), np.asarray(kin[1])
-    Jv, Jw = Jb[:3], Jb[3:]
-    dw, dV = cv * Jw, cv * Jv
-    out = np.zeros((16, Jb.shape[1]))
-    out[1:4] = dw
-    out[4:7] = Jw
-    out[7], out[8], out[9] = 2 * w[0] * dw[0], 2 * w[1] * dw[1], 2 * w[2] * dw[2]
-    out[10] = w[0] * dw[1] + w[1] * dw[0]
-    out[11] = w[0] * dw[2] + w[2] * dw[0]
-    out[12] = w[1] * dw[2] + w[2] * dw[1]
-    out[13:16] = Jv + np.cross(dw.T, V).T + np.cross(w, dV.T).T
-    return out
+    Q = np.zeros((31, 18))
+    for i in range(3):
+        for row, col in ((0, 0), (3, 3), (6, 6), (9, 9), (16, 3), (19, 9), (28, 6)):
+            Q[row + i, col + i] = 1.0
+    skew = [(0, 1), (0, 2), (1, 0), (1, 2), (2, 0), (2, 1)]  # the nonzeros of skew(a)
+    idx = []
+    for row, col in ((6, 0), (6, 3), (28, 0), (28, 3), (12, 15), (28, 15)):
+        idx += [(row + i) * 18 + col + j for i, j in skew]
+    P = [(22, 3), (23, 4), (24, 5), (25, 3), (25, 4), (26, 3), (26, 5), (27, 4), (27, 5)]
+    idx += [i * 18 + j for i, j in P]  # ω², ωᵢωⱼ from dω
+    return Q, np.array(idx)
+
+
+_Q0, _Q_IDX = _q_pattern()
+
+
+def _amax(x) -> float:
+    """``max |x|`` (one BLAS call)."""
+    return abs(x[_idamax(x)])
+
+
+class _Stepper:
+    """The coupled residual, its Jacobian and the Newton iterations of one step.
+
+    Everything per link is precomputed (:class:`_Link`); two ``pin.Data`` are
+    reused: one for the kinematics (and their derivatives), one for ``rnea``
+    (and its derivatives) with the links' root wrenches as external forces
+    kept in one ``StdVec_Force`` updated in place. The Jacobian (the residual's
+    true derivative, its beam blocks factorised and eliminated by a Schur
+    complement) is built at each step's first iterate.
+    """
+
+    def __init__(self, robot, links, free_idx, pres_idx, tol, max_it) -> None:
+        pin = pinocchio()
+        self.pin = pin
+        self.model = model = robot.model
+        self.nv = model.nv
+        self.dk, self.dr = model.createData(), model.createData()
+        self.fext = pin.StdVec_Force()
+        for _ in range(model.njoints):
+            self.fext.append(pin.Force.Zero())
+        self.links = links
+        self.joints = sorted({L.joint for L in links})
+        self.shared = len(self.joints) < len(links)  # links sharing a parent joint
+        self.fsum = {j: np.zeros(6) for j in self.joints}
+        self.g_o = np.array(model.gravity.linear)
+        self.free, self.pres = free_idx, pres_idx
+        self.nF = free_idx.size
+        self.all_free = self.nF == model.nv
+        self.tol, self.max_it = tol, max_it
+        self.upper = np.triu(np.ones((model.nv, model.nv), dtype=bool))
+        self.FF = np.ix_(free_idx, free_idx)
+        self.key = None  # the (cd, cv) of self.mix
+        self.iterations = self.jacobians = 0
+
+    # -- the residual
+
+    def _kinematics(self, L):
+        """``(kin, q16)`` of link ``L`` from the kinematics data (forward kinematics done)."""
+        dk, j = self.dk, L.joint
+        vj, aj = dk.v[j].vector, dk.a[j].vector
+        if not L.identity:
+            vj, aj = L.X @ vj, L.X @ aj
+        vx, vy, vz, wx, wy, wz = vj.tolist()
+        ax, ay, az, alx, aly, alz = aj.tolist()
+        g = self.g_o @ dk.oMi[j].rotation  # (R_j jRb)ᵀ g
+        gx, gy, gz = (g if L.identity else g @ L.Rjb).tolist()
+        Ax, Ay, Az = ax + wy * vz - wz * vy, ay + wz * vx - wx * vz, az + wx * vy - wy * vx
+        kin = (vx, vy, vz, wx, wy, wz, Ax, Ay, Az, alx, aly, alz, gx, gy, gz)
+        q16 = np.array([1.0, wx, wy, wz, alx, aly, alz, wx * wx, wy * wy, wz * wz, wx * wy,
+                        wx * wz, wy * wz, Ax - gx, Ay - gy, Az - gz])  # fmt: skip
+        return kin, q16
+
+    def residual(self, q, v, vdot, ds, dds, ddds, derivatives=False, cd=0.0, cv=0.0):
+        """``(τ_need, kins, R_b, pre)`` at one iterate: the torque the robot needs for
+        ``v̇`` with the links' root wrenches (its residual is ``τ_need − τ``), each link's
+        kinematics (15 numbers: ``V_O, ω, Ā_O, α, g``) and beam residual
+        ``M d̈ + C ḋ + K d − F``. With ``derivatives`` the kinematics and ``rnea`` data also
+        get their derivatives and each link's ``pre`` holds what :meth:`jacobian` needs
+        (the derivative bands come out of the residual's own product)."""
+        pin, nv = self.pin, self.nv
+        if derivatives:
+            if self.key != (cd, cv):  # [dvel | dacc | J] from [∂v/∂q, ∂a/∂q, ∂a/∂v, J]
+                m = np.array([[cd, 0.0, 0.0], [0.0, cd, 0.0], [0.0, cv, 0.0], [cv, 1.0, 1.0]])
+                self.mix, self.key = np.kron(m, np.eye(nv)), (cd, cv)
+            pin.computeForwardKinematicsDerivatives(self.model, self.dk, q, v, vdot)
+        else:
+            pin.forwardKinematics(self.model, self.dk, q, v, vdot)
+        if self.shared:
+            for f in self.fsum.values():
+                f[:] = 0.0
+        kins, R_bs, pre = [], [], []
+        for L in self.links:
+            kin, q16 = self._kinematics(L)
+            r, n, nl, n1 = L.r, L.n, L.nl, L.node1
+            cf = L.MAP @ q16
+            d, dd, ddd = ds[L.name], dds[L.name], ddds[L.name]
+            if derivatives:  # rows K, C, S = M + cv C + cd K, K and C along ∂q16/∂v̇
+                dkin, dq16, Jb = self._dkin(L, kin, cd)
+                cdir = L.MAP @ dq16  # (2r + 15, nv)
+                coefs = np.empty((3 + 2 * nv, r))
+                coefs[:2] = cf[: 2 * r].reshape(2, r)
+                coefs[2] = cd * cf[:r] + cv * cf[r : 2 * r]
+                coefs[2, 0] += 1.0
+                coefs[3:] = cdir[: 2 * r].reshape(2, r, nv).transpose(0, 2, 1).reshape(2 * nv, r)
+                bands = coefs @ L.CB  # and T × their root blocks
+                pre.append((bands, cdir, dkin, Jb))
+            else:
+                bands = cf[: 2 * r].reshape(2, r) @ L.CB  # K and C, and T × their root blocks
+            FF = cf[2 * r :] @ L.LR  # (−F, −T F_r)
+            R_b = L.gbmv(L.mass_T, ddd, FF[:n])
+            R_b = L.gbmv(bands[1, :nl].reshape(L.shape).T, dd, R_b)
+            R_b = L.gbmv(bands[0, :nl].reshape(L.shape).T, d, R_b)
+            TK, TC = bands[0, nl:].reshape(6, L.p), bands[1, nl:].reshape(6, L.p)
+            w = L.TMr @ ddd[n1] + TC @ dd[n1] + TK @ d[n1] + FF[n:]
+            f = w if L.identity else L.XT @ w  # on the parent joint, in its frame
+            if self.shared:
+                self.fsum[L.joint] += f
+            else:
+                self.fext[L.joint].vector = f
+            kins.append(kin)
+            R_bs.append(R_b)
+        if self.shared:
+            for j, f in self.fsum.items():
+                self.fext[j].vector = f
+        if derivatives:  # rnea's derivatives (for the Jacobian) give rnea's torque too
+            pin.computeRNEADerivatives(self.model, self.dr, q, v, vdot, self.fext)
+            tau_need = np.array(self.dr.tau)
+        else:
+            tau_need = np.array(pin.rnea(self.model, self.dr, q, v, vdot, self.fext))
+        return tau_need, kins, R_bs, pre
+
+    # -- the Jacobian
+
+    def _dkin(self, L, kin, cd):
+        """``∂kin/∂v̇`` (15 × nv: rows V_O, ω, Ā_O, α, g), ``∂q16/∂v̇`` (16 × nv) and ``J_b``.
+
+        ``q = q* ⊕ cd Δv̇``, ``v = v* + cv Δv̇``: the twist and the spatial
+        acceleration of b change through ``∂(v, a)/∂(q, v, v̇)`` (Pinocchio's
+        kinematic derivatives), ``Ā_O = a_O + ω × V_O`` by the product rule, and
+        gravity in b as b turns, ``δg = g × δθ`` with ``δθ = J_ω cd Δv̇``. Both
+        are one product ``Q W`` with ``W = (dV, dω, da_O, dα, J)`` (18 × nv) and
+        ``Q`` the constant pattern ``_Q0`` with the kinematics filled in.
+        """
+        nv = self.nv
+        parts = self.pin.getJointAccelerationDerivatives(
+            self.model, self.dk, L.joint, self.pin.LOCAL
+        )  # ∂v/∂q, ∂a/∂q, ∂a/∂v, ∂a/∂v̇ (LOCAL; ∂v/∂v = ∂a/∂v̇ = J)
+        Y = (np.concatenate(parts, axis=1) if nv > 1 else np.array(parts).T) @ self.mix
+        if not L.identity:
+            Y = L.X @ Y  # [dvel | dacc | J] in b
+        W = Y.reshape(6, 3, nv).transpose(1, 0, 2).reshape(18, nv)
+        Vx, Vy, Vz, wx, wy, wz = kin[:6]
+        gx, gy, gz = cd * kin[12], cd * kin[13], cd * kin[14]
+        sw = [-wz, wy, wz, -wx, -wy, wx]  # the nonzeros of skew(ω), −skew(V), skew(g)
+        sV = [Vz, -Vy, -Vz, Vx, Vy, -Vx]
+        sg = [-gz, gy, gz, -gx, -gy, gx]
+        Q = _Q0.copy()
+        Q.flat[_Q_IDX] = sw + sV + sw + sV + sg + [-x for x in sg] + [
+            2 * wx, 2 * wy, 2 * wz, wy, wx, wz, wx, wz, wy]  # fmt: skip
+        D = Q @ W
+        return D[:15], D[15:], Y[:, 2 * nv :]
+
+    def jacobian(self, ds, dds, pre, cd, cv) -> None:
+        """Build and factorise the Jacobian at the iterate whose :meth:`residual` was
+        the last evaluated, with ``derivatives`` (its ``pre``; the kinematic and RNEA
+        derivatives, the root wrenches held in their joint frames, are in the data).
+
+        ``∂R_b/∂v̇ = B`` (the beam residual through the motion coefficients),
+        ``∂R_b/∂d̈ = S = M + cv C + cd K``; ``∂w/∂v̇ = W_a``, ``∂w/∂d̈ = W``;
+        the robot's rows from ``computeRNEADerivatives`` with the wrenches held in
+        their joint frames. Each ``S`` is factorised once and eliminated:
+        ``A = ∂τ/∂v̇ − Σ J_bᵀ W_a + Σ J_bᵀ W S⁻¹ B`` on the free coordinates.
+        """
+        nv = self.nv
+        dr = self.dr  # computeRNEADerivatives done by the residual
+        if nv == 1:
+            M, dv, dq = (np.asarray(x).reshape(1, 1) for x in (dr.M, dr.dtau_dv, dr.dtau_dq))
+        else:
+            M, dv, dq = dr.M, dr.dtau_dv, dr.dtau_dq
+        A0 = np.where(self.upper, M, M.T) + cv * dv + cd * dq  # M holds its upper triangle
+        F, all_free = self.free, self.all_free
+        blocks, schur = [], 0.0
+        for k, L in enumerate(self.links):
+            r, n, nl, n1 = L.r, L.n, L.nl, L.node1
+            d, dd = ds[L.name], dds[L.name]
+            bands, cdir, dkin, Jb = pre[k]
+            bands = bands[2:]  # S, then K and C along each ∂q16/∂v̇
+            FD = cdir[2 * r :].T @ L.LR  # (nv, n + 6): −F, −T F_r along ∂q16/∂v̇
+            dirs = bands[1:, :nl].reshape(2 * nv, n, L.ldab)
+            B = np.empty((nv, n))
+            for i in range(nv):
+                B[i] = L.gbmv(dirs[nv + i].T, dd, L.gbmv(dirs[i].T, d, FD[i, :n].copy()))
+            lu, piv, info = _dgbtrf(bands[0, :nl].reshape(L.shape).T, L.kl, L.kl, overwrite_ab=1)
+            if info != 0:
+                raise SimulationError(f"the step matrix of link {L.name!r} is singular", None)
+            SiB, _ = _dgbtrs(lu, L.kl, L.kl, B.T, piv)
+            W1 = bands[0, nl:].reshape(6, L.p)
+            roots = (
+                bands[1:, nl:].reshape(2, nv, 6, L.p) @ np.array([d[n1], dd[n1]])[:, None, :, None]
+            )
+            Wa = (roots[0, :, :, 0] + roots[1, :, :, 0] + FD[:, n:]).T  # (6, nv)
+            A0 -= Jb.T @ Wa
+            JW = Jb.T @ W1  # (nv, p): ∂τ/∂d̈ on the root node, up to sign
+            schur = schur + JW @ SiB[n1]
+            if all_free:
+                blocks.append((JW, lu, piv, SiB, dkin))
+            else:
+                blocks.append((JW, lu, piv, SiB[:, F], dkin[:, F]))
+        self.A = A = A0 + schur  # the robot's effective Jacobian, the beams eliminated
+        if self.nF:
+            self.AFF_lu, self.AFF_piv, info = _dgetrf(A if all_free else A[self.FF])
+            if info != 0:
+                raise SimulationError("the coupled Jacobian of the free joints is singular", None)
+        self.A0F = None if all_free else A0[:, F]  # ∂τ_need/∂v̇_F at fixed d̈
+        self.blocks = blocks
+        self.jacobians += 1
+
+    # -- one step
+
+    def solve(self, q_n, U0, V0, cd, cv, base, vdot, ddds, tau, imposed, t_new, step):
+        """Newton on ``(v̇_F, d̈)`` with ``q = q_n ⊕ (U0 + cd v̇)``, ``v = V0 + cv v̇``,
+        ``(d, ḋ) = base + (cd, cv) d̈`` per link, ``base = [D0; DD0]`` (``cd = cv = 0``: the
+        state is fixed).
+
+        The Jacobian is built at the first iterate: the contraction is then
+        quadratic, and the iterations stop when the error left, estimated from
+        the contraction ``θ`` of the last two updates as ``θ/(1 − θ) |Δ|``
+        (Hairer and Wanner, IV.8), or the update itself, is within ``tol`` of the
+        accelerations' scale; two residuals per step in practice. Returns
+        ``(v̇, d̈, q, v, d, ḋ, τ, kins)``; the torques and kinematics at the
+        converged state are the last evaluated ones carried through the last
+        (tolerance-sized) update to first order.
+        """
+        pin, model = self.pin, self.model
+        links, free, nF, tol, all_free = self.links, self.free, self.nF, self.tol, self.all_free
+        vdot = vdot.copy()
+        ddds = dict(ddds)
+        last_ratio = math.inf
+        size, dvF = 0.0, None
+
+        names = [L.name for L in links]
+        slopes = np.array([[cd], [cv]])
+
+        def state(vdot, ddds):
+            q = pin.integrate(model, q_n, U0 + cd * vdot) if cd else q_n.copy()
+            v = V0 + cv * vdot
+            if imposed is not None:
+                q, v = _impose(model, q, v, imposed[0], imposed[1], self.pres, pin)
+            ds, dds = {}, {}
+            for nm in names:
+                ds[nm], dds[nm] = base[nm] + slopes * ddds[nm]
+            return q, v, ds, dds
+
+        converged = False
+        evaluations = 0
+        while evaluations < self.max_it:
+            q, v, ds, dds = state(vdot, ddds)
+            first = evaluations == 0
+            tau_need, kins, R_bs, pre = self.residual(q, v, vdot, ds, dds, ddds, first, cd, cv)
+            if first:
+                self.jacobian(ds, dds, pre, cd, cv)
+            evaluations += 1
+            rhs = tau - tau_need  # −R_r
+            SiRs = []
+            for k, L in enumerate(links):
+                JW, lu, piv, _, _ = self.blocks[k]
+                SiR, _ = _dgbtrs(lu, L.kl, L.kl, R_bs[k], piv)
+                SiRs.append(SiR)
+                rhs -= JW @ SiR[L.node1]
+            scale = max(max(map(abs, vdot.tolist())), 1.0)
+            if nF:
+                if all_free:
+                    dvF = _dgetrs(self.AFF_lu, self.AFF_piv, rhs)[0]
+                    vdot += dvF
+                else:
+                    dvF = _dgetrs(self.AFF_lu, self.AFF_piv, rhs[free])[0]
+                    vdot[free] += dvF
+                size = max(map(abs, dvF.tolist()))
+            ratio = size / (tol * scale)
+            deltas = []
+            for k, L in enumerate(links):
+                delta = -(SiRs[k] + self.blocks[k][3] @ dvF) if nF else -SiRs[k]
+                deltas.append(delta)
+                x = ddds[L.name] + delta
+                ddds[L.name] = x
+                a_scale = _amax(x) + scale * L.length + 9.81
+                ratio = max(ratio, _amax(delta) / (tol * a_scale))
+            if ratio <= 1.0:
+                converged = True
+                break
+            if math.isfinite(last_ratio):
+                theta = ratio / last_ratio
+                if (theta < 1.0 and theta / (1.0 - theta) * ratio <= 1.0) or (
+                    theta > 0.5 and ratio <= 1e3  # stalled at round-off
+                ):
+                    converged = True
+                    break
+            last_ratio = ratio
+        if not converged and step:
+            raise SimulationError(
+                f"the coupled Newton iterations did not converge at t = {t_new:g} s "
+                f"(|Δv̇| = {size:.3g}); take a smaller dt",
+                None,
+            )
+        self.iterations = evaluations
+        q, v, ds, dds = state(vdot, ddds)
+        # the torques and kinematics at the converged state: the last evaluated ones
+        # carried through the last update (linear in d̈; in v̇ to first order)
+        if all_free:
+            tau_full = tau.copy()  # a free joint's torque is the applied one
+        else:
+            tau_full = tau_need + (self.A0F @ dvF if nF else 0.0)
+            for k, L in enumerate(links):
+                tau_full -= self.blocks[k][0] @ deltas[k][L.node1]
+            tau_full[free] = tau[free]
+        kins = [np.array(kin) for kin in kins]
+        if nF:
+            for k in range(len(links)):
+                kins[k] += self.blocks[k][4] @ dvF
+        return vdot, ddds, q, v, ds, dds, tau_full, kins
 
 
 def _kinds_of_torque(torques, nv: int):
@@ -205,6 +502,22 @@ def _kinds_of_torque(torques, nv: int):
             f"a callable tau(t) or a controller tau(t, state); got shape {tau.shape}"
         )
     return "array", tau
+
+
+def _step_coefficients(h, am, af, gam, beta) -> np.ndarray:
+    """``(3, 3)``: ``[U0; V0; a_c] = C @ [v_n; v̇_n; a_n]`` of one Arnold–Brüls step.
+
+    With ``a_c = (α_f v̇_n − α_m a_n)/(1 − α_m)`` (so that ``a = ca v̇ + a_c``),
+    ``q = q_n ⊕ (U0 + cd v̇)``, ``U0 = h v_n + h²((½ − β) a_n + β a_c)`` and
+    ``v = V0 + cv v̇``, ``V0 = v_n + h((1 − γ) a_n + γ a_c)``; the beams use the same
+    rows on ``(ḋ_n, d̈_n, a_n)`` with ``d_n`` added to the first.
+    """
+    e = np.array([0.0, af, -am]) / (1.0 - am)  # a_c
+    return np.array([
+        [h, 0.0, (0.5 - beta) * h * h] + h * h * beta * e,
+        [1.0, 0.0, (1.0 - gam) * h] + h * gam * e,
+        e,
+    ])  # fmt: skip
 
 
 def _alpha_coefficients(rho_inf: float):
@@ -299,6 +612,7 @@ def simulate_coupled(
     am, af, gam, beta = _alpha_coefficients(rho_inf)
     ca = (1.0 - af) / (1.0 - am)  # ∂a_{n+1}/∂(acceleration_{n+1})
     data = model.createData()
+    stepper = _Stepper(robot, links, free_idx, pres_idx, tol, max_iterations)
 
     def torque_at(t, q, v, ds, dds):
         if kind == "array":
@@ -315,48 +629,47 @@ def simulate_coupled(
                 f"torques at t = {t:g} s must be {nv} numbers (one per joint velocity), got "
                 f"shape {tau.shape}"
             )
-        if not np.all(np.isfinite(tau)):
+        if not math.isfinite(tau.sum()) and not np.isfinite(tau).all():
             raise ValueError(f"torques at t = {t:g} s are not finite: {tau.tolist()}")
         return tau
-
-    def robot_terms(q, v, vdot, ds, dds, ddds):
-        kins, ws, fext = [], [], [pin.Force.Zero() for _ in range(model.njoints)]
-        for L in links:
-            kin = L.motion.state_at(q, v, vdot)
-            q16 = motion_scalars(kin)
-            w = L.wrench(q16, ds[L.name], dds[L.name], ddds[L.name])[0]
-            kins.append((kin, q16))
-            ws.append(w)
-            fext[L.joint] = fext[L.joint] + L.jMb.act(pin.Force(w[:3], w[3:]))
-        return kins, ws, fext
 
     # initial beam states and accelerations: consistent with the robot at t = 0
     ds = {L.name: np.zeros(L.n) for L in links}
     dds = {L.name: np.zeros(L.n) for L in links}
     ddds = {L.name: np.zeros(L.n) for L in links}
     if links_initial == "static":
+        from ..motion import state_from_kinematics
+
         for L in links:
             kin = L.motion.state_at(q0, v0, a0_traj)
-            from ..motion import state_from_kinematics
-
             ds[L.name] = L.model.static(state_from_kinematics(kin))
     elif links_initial != "rest":
         raise ValueError(f"links_initial must be 'static' or 'rest', got {links_initial!r}")
     q, v = q0.copy(), v0.copy()
     t = 0.0
     tau = torque_at(0.0, q, v, ds, dds)
-    vdot = a0_traj.copy()
-    # solve for the initial accelerations (one coupled solve with h → 0)
-    vdot, ddds, tau_full, kins = _solve_step(
-        robot, links, data, q, v, vdot, ds, dds, ddds, tau, free_idx, pres_idx,
-        0.0, 0.0, 1.0, tol, max_iterations, pin, robot_terms, trajectory, 0.0,
-    )  # fmt: skip
+    # the initial accelerations: one coupled solve with the state fixed (cd = cv = 0)
+    vdot, ddds, q, v, ds, dds, tau_full, kins = stepper.solve(
+        q,
+        None,
+        v,
+        0.0,
+        0.0,
+        {nm: np.array([ds[nm], dds[nm]]) for nm in ds},
+        a0_traj.copy(),
+        ddds,
+        tau,
+        None,
+        0.0,
+        False,
+    )
     a_r = vdot.copy()
     a_b = {k: x.copy() for k, x in ddds.items()}
     out_t, out_q, out_v, out_a, out_tau = [0.0], [q.copy()], [v.copy()], [vdot.copy()], [tau_full]
     out_d = {L.name: [[ds[L.name].copy(), dds[L.name].copy(), ddds[L.name].copy()]] for L in links}
-    out_kin = {L.name: [kins[k][0]] for k, L in enumerate(links)}
+    out_kin = {L.name: [kins[k]] for k, L in enumerate(links)}
     status, message, error = "completed", "", None
+    h_coef = None
     try:
         with single_thread(), np.errstate(over="ignore", invalid="ignore"):
             for k in range(1, n_steps + 1):
@@ -371,27 +684,41 @@ def simulate_coupled(
                         f"the controller raised at t = {t_new:g} s: {type(exc).__name__}: {exc}",
                         None,
                     ) from exc
-                state = _advance(
-                    robot, links, data, q, v, vdot, a_r, ds, dds, ddds, a_b, tau,
-                    free_idx, pres_idx, hk, am, af, gam, beta, ca, tol, max_iterations,
-                    pin, robot_terms, trajectory, t_new,
-                )  # fmt: skip
-                q, v, vdot, a_r, ds, dds, ddds, a_b, tau_full, kins = state
+                # Arnold–Brüls: a = ca x + a_c for the new accelerations x, and the
+                # positions and rates affine in x (U0, V0, [D0; DD0] with slopes cd, cv)
+                if hk != h_coef:
+                    h_coef, coef = hk, _step_coefficients(hk, am, af, gam, beta)
+                    cd, cv = hk * hk * beta * ca, hk * gam * ca
+                U0, V0, a_c = coef @ np.array([v, vdot, a_r])
+                base, ab_c = {}, {}  # per link [D0; DD0] (2, n) and its a_c
+                for L in links:
+                    nm = L.name
+                    x = coef @ np.array([dds[nm], ddds[nm], a_b[nm]])
+                    x[0] += ds[nm]
+                    base[nm], ab_c[nm] = x[:2], x[2]
+                guess, imposed = vdot, None
+                if pres_idx.size:  # prescribed joints follow the trajectory exactly
+                    qt, vt, at = trajectory.evaluate(t_new)
+                    guess = vdot.copy()
+                    guess[pres_idx] = np.asarray(at)[pres_idx]
+                    imposed = (np.asarray(qt, dtype=float), np.asarray(vt, dtype=float))
+                vdot, ddds, q, v, ds, dds, tau_full, kins = stepper.solve(
+                    q, U0, V0, cd, cv, base, guess, ddds, tau, imposed, t_new, True
+                )
+                a_r = ca * vdot + a_c
+                a_b = {nm: ca * ddds[nm] + ab_c[nm] for nm in ab_c}
                 t = t_new
-                if not (
-                    np.all(np.isfinite(q)) and all(np.all(np.isfinite(x)) for x in ds.values())
-                ):
+                if not math.isfinite(q.sum() + sum(x.sum() for x in ds.values())):
                     raise SimulationError(f"the solution turned non-finite at t = {t:g} s", None)
-                if k % output_every == 0 or k == n_steps:
+                if k % output_every == 0 or k == n_steps:  # (each step's arrays are new)
                     out_t.append(t)
-                    out_q.append(q.copy())
-                    out_v.append(v.copy())
-                    out_a.append(vdot.copy())
+                    out_q.append(q)
+                    out_v.append(v)
+                    out_a.append(vdot)
                     out_tau.append(tau_full)
                     for j, L in enumerate(links):
-                        out_d[L.name].append([ds[L.name].copy(), dds[L.name].copy(),
-                                              ddds[L.name].copy()])  # fmt: skip
-                        out_kin[L.name].append(kins[j][0])
+                        out_d[L.name].append([ds[L.name], dds[L.name], ddds[L.name]])
+                        out_kin[L.name].append(kins[j])
     except (SimulationError, ValueError) as exc:
         status, message, error = "failed", str(exc), exc
     except KeyboardInterrupt:
@@ -404,7 +731,7 @@ def simulate_coupled(
         placements = np.stack([_placement(model, data, L, qk, pin) for qk in out_q])
         responses[L.name] = Response(
             model=L.model, t=T, d=arr[:, 0], d_dot=arr[:, 1], d_ddot=arr[:, 2],
-            kinematics=np.array(out_kin[L.name], dtype=float), status=status, message=message,
+            kinematics=np.array(out_kin[L.name]).reshape(-1, 5, 3), status=status, message=message,
             info={"motion": {"type": "coupled", "robot": robot.name}, "dt": h, "t_end": t_end,
                   "steps": len(out_t) - 1, "rho_inf": rho_inf},
             placements=placements,
@@ -430,55 +757,9 @@ def simulate_coupled(
     return result
 
 
-def _jMb(robot, link, pin):
-    fid = robot.model.getFrameId(link.frame)
-    fMb = pin.SE3(link.root_placement[:3, :3].copy(), link.root_placement[:3, 3].copy())
-    return robot.model.frames[fid].placement * fMb
-
-
 def _placement(model, data, L, q, pin):
     pin.framesForwardKinematics(model, data, q)
     return data.oMf[L.frame_id].homogeneous @ L.link.root_placement
-
-
-def _advance(robot, links, data, q_n, v_n, vdot_n, a_n, ds_n, dds_n, ddds_n, ab_n, tau,
-             free_idx, pres_idx, h, am, af, gam, beta, ca, tol, max_it, pin, robot_terms,
-             trajectory, t_new):  # fmt: skip
-    """One Arnold–Brüls step; returns the new state."""
-    model = robot.model
-
-    def update(vdot, ddds):
-        a = ((1 - af) * vdot + af * vdot_n - am * a_n) / (1 - am)
-        q = pin.integrate(model, q_n, h * v_n + h * h * ((0.5 - beta) * a_n + beta * a))
-        v = v_n + h * ((1 - gam) * a_n + gam * a)
-        ab, ds, dds = {}, {}, {}
-        for L in links:
-            name = L.name
-            x = ((1 - af) * ddds[name] + af * ddds_n[name] - am * ab_n[name]) / (1 - am)
-            ab[name] = x
-            ds[name] = ds_n[name] + h * dds_n[name] + h * h * ((0.5 - beta) * ab_n[name] + beta * x)
-            dds[name] = dds_n[name] + h * ((1 - gam) * ab_n[name] + gam * x)
-        return a, q, v, ab, ds, dds
-
-    vdot = vdot_n.copy()
-    if pres_idx.size:
-        vdot[pres_idx] = trajectory.evaluate(t_new)[2][pres_idx]
-    ddds = {k: x.copy() for k, x in ddds_n.items()}
-    state = update(vdot, ddds)
-    a, q, v, ab, ds, dds = state
-    if pres_idx.size:  # prescribed joints follow the trajectory exactly
-        qt, vt, at = trajectory.evaluate(t_new)
-        q, v = _impose(model, q, v, qt, vt, pres_idx, pin)
-    vdot, ddds, tau_full, kins = _solve_step(
-        robot, links, data, q, v, vdot, ds, dds, ddds, tau, free_idx, pres_idx,
-        h * h * beta * ca, h * gam * ca, 1.0, tol, max_it, pin, robot_terms, trajectory, t_new,
-        update=update, q_n=q_n,
-    )  # fmt: skip
-    a, q, v, ab, ds, dds = update(vdot, ddds)
-    if pres_idx.size:
-        qt, vt, at = trajectory.evaluate(t_new)
-        q, v = _impose(model, q, v, qt, vt, pres_idx, pin)
-    return q, v, vdot, a, ds, dds, ddds, ab, tau_full, kins
 
 
 def _impose(model, q, v, qt, vt, pres_idx, pin):
@@ -491,110 +772,3 @@ def _impose(model, q, v, qt, vt, pres_idx, pin):
     mask = np.zeros(model.nv)
     mask[pres_idx] = 1.0
     return pin.integrate(model, q, dq * mask), v
-
-
-def _solve_step(robot, links, data, q, v, vdot, ds, dds, ddds, tau, free_idx, pres_idx,
-                cd, cv, cacc, tol, max_it, pin, robot_terms, trajectory, t_new, update=None,
-                q_n=None):  # fmt: skip
-    """Newton on the free accelerations ``v̇_F`` and every link's ``d̈`` (Schur complement).
-
-    ``cd = ∂d/∂d̈``, ``cv = ∂ḋ/∂d̈`` (and the same for the robot's ``q``, ``v``);
-    with ``update`` the positions and rates follow the accelerations each
-    iteration (a time step); without it (``t = 0``) they are fixed.
-    """
-    model = robot.model
-    nF = free_idx.size
-    last_ratio = np.inf
-    for it in range(max_it):
-        if update is not None:
-            _, q, v, _, ds, dds = update(vdot, ddds)
-            if pres_idx.size:
-                qt, vt, _ = trajectory.evaluate(t_new)
-                q, v = _impose(model, q, v, qt, vt, pres_idx, pin)
-        kins, ws, fext = robot_terms(q, v, vdot, ds, dds, ddds)
-        tau_need = np.asarray(pin.rnea(model, data, q, v, vdot, fext))  # torque for this v̇
-        R_r = tau_need - tau  # robot residual (free rows must vanish)
-        # beam residuals and their blocks
-        if it == 0:
-            # ∂τ/∂(q, v, v̇) of the rigid bodies (the wrench held fixed), at this iterate
-            pin.computeRNEADerivatives(model, data, q, v, vdot, fext)
-            M_r = np.asarray(data.M).reshape(model.nv, model.nv).copy()
-            M_r = np.triu(M_r) + np.triu(M_r, 1).T
-            nv = model.nv
-            M_r += cv * np.asarray(data.dtau_dv).reshape(nv, nv)
-            M_r += cd * np.asarray(data.dtau_dq).reshape(nv, nv)
-            pin.computeJointJacobians(model, data, q)
-            pin.updateFramePlacements(model, data)
-            blocks = []
-            for k, L in enumerate(links):
-                Jf = np.asarray(pin.getFrameJacobian(model, data, L.frame_id, pin.LOCAL))
-                Jf = Jf.reshape(6, model.nv)
-                Jb = L.Ad_bf @ Jf  # (6, nv): b twist = Jb v
-                q16 = kins[k][1]
-                K, C, _ = L.bands(q16)
-                S = L.model.mass_band + cv * C + cd * K
-                lu, piv, info = bd.factor(S)
-                if info != 0:
-                    raise SimulationError(
-                        f"the step matrix of link {L.name!r} is singular at t = {t_new:g} s",
-                        None,
-                    )
-                _, Mr, Cr, Kr = L.wrench(q16, ds[L.name], dds[L.name], ddds[L.name])
-                W = np.zeros((6, L.n))
-                W[:, L.node1] = L.T @ (Mr + cv * Cr + cd * Kr)  # ∂w/∂d̈
-                dq = _dq_dvdot(kins[k][0], Jb, cv)  # (16, nv)
-                Wacc = L.dwrench_dq(ds[L.name], dds[L.name]) @ dq  # ∂w/∂v̇ (6, nv)
-                B = L.dresidual_dvdot(ds[L.name], dds[L.name], dq)  # ∂R_b/∂v̇ (n, nv)
-                SiB = bd.solve(lu, piv, B).reshape(L.n, -1)
-                blocks.append((Jb, lu, piv, W, Wacc, B, SiB))
-            # Schur complement on the free coordinates
-            A = M_r.copy()
-            for Jb, _lu, _piv, W, Wacc, _B, SiB in blocks:
-                A -= Jb.T @ Wacc
-                A += Jb.T @ (W @ SiB)
-            AFF = A[np.ix_(free_idx, free_idx)] if nF else None
-        # residuals of the beams
-        rhs_r = -R_r.copy()
-        dd_sol = []
-        for k, L in enumerate(links):
-            Jb, lu, piv, W, Wacc, B, SiB = blocks[k]
-            q16 = kins[k][1]
-            K, C, F = L.bands(q16)
-            name = L.name
-            R_b = (bd.matvec(L.model.mass_band, ddds[name]) + bd.matvec(C, dds[name])
-                   + bd.matvec(K, ds[name]) - F)  # fmt: skip
-            SiR = bd.solve(lu, piv, R_b)
-            dd_sol.append(SiR)
-            rhs_r -= Jb.T @ (W @ SiR)
-        dv = np.zeros(model.nv)
-        if nF:
-            dv[free_idx] = np.linalg.solve(AFF, rhs_r[free_idx])
-        size = np.abs(dv).max() if nF else 0.0
-        # acceleration scales: the joints', and the links' (their own, or the rigid
-        # acceleration of their tips, or gravity, whichever is larger)
-        scale = max(np.abs(vdot).max(), 1.0)
-        ratio = size / (tol * scale)
-        for k, L in enumerate(links):
-            SiB = blocks[k][6]
-            delta = -dd_sol[k] - SiB @ dv
-            ddds[L.name] = ddds[L.name] + delta
-            a_scale = np.abs(ddds[L.name]).max() + scale * L.link.length + 9.81
-            ratio = max(ratio, np.abs(delta).max() / (tol * a_scale))
-        vdot = vdot + dv
-        # converged; or stalled at round-off (no longer contracting, within 1e3 tol)
-        if ratio <= 1.0 or (it > 0 and ratio > 0.5 * last_ratio and ratio <= 1e3):
-            break
-        last_ratio = ratio
-    else:
-        if update is not None:
-            raise SimulationError(
-                f"the coupled Newton iterations did not converge at t = {t_new:g} s "
-                f"(|Δv̇| = {size:.3g}); take a smaller dt",
-                None,
-            )
-    # final torques: free joints as applied, prescribed ones as needed
-    if update is not None:
-        _, q, v, _, ds, dds = update(vdot, ddds)
-    kins, ws, fext = robot_terms(q, v, vdot, ds, dds, ddds)
-    tau_full = np.asarray(pin.rnea(model, data, q, v, vdot, fext))
-    return vdot, ddds, tau_full, kins
