@@ -215,8 +215,10 @@ def test_table_to_beam_passes_only_the_nonzero_section_columns(monkeypatch):
 
 
 # ------------------------------------------------------------- pyBModes decks
-PYBMODES = pytest.importorskip("pybmodes")
-SAMPLES = os.path.join(os.path.dirname(PYBMODES.__file__), "_examples", "sample_inputs")
+def _samples() -> str:
+    """pyBModes' sample decks (installed with it; the test extra installs it)."""
+    pybmodes = pytest.importorskip("pybmodes", reason="pybmodes (the test extra) is not installed")
+    return os.path.join(os.path.dirname(pybmodes.__file__), "_examples", "sample_inputs")
 
 
 def _pybmodes_hz(deck, n):
@@ -238,7 +240,7 @@ def test_uniform_sample_decks_match_pybmodes(deck):
     # (drop_unsupported) changes no flap/lag frequency. pyBModes' 15-DOF element on the
     # same 20-element mesh agrees with flexlink's cubic element to ~1e-5 on these modes;
     # 0.5 % is the brief's tolerance. Its torsion modes (GJ = 1e5, far above) are skipped.
-    path = os.path.join(SAMPLES, deck)
+    path = os.path.join(_samples(), deck)
     study = fl.load_study(path, drop_unsupported=True)
     m = study.modes(n=5, coriolis=False)
     assert all(lab.startswith(("flap", "lag")) for lab in m.labels)
@@ -262,7 +264,7 @@ def test_twisted_reference_blade_matches_pybmodes():
         print(f"SKIPPED: {reason}")
         pytest.skip(reason)
     path = os.path.join(
-        SAMPLES, "reference_turbines", "01_nrel5mw_land", "01_nrel5mw_land_blade.bmi"
+        _samples(), "reference_turbines", "01_nrel5mw_land", "01_nrel5mw_land_blade.bmi"
     )
     study = fl.load_study(path)
     m = study.modes(n=6, coriolis=False)
