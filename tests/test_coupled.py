@@ -47,8 +47,8 @@ def test_rigid_limit_equals_the_forward_dynamics_of_the_rigid_model():
     # Oracle: Pinocchio's aba on the model with the beam and payload appended as one rigid
     # body (JointTrajectory.from_torques, RK4 at 1e-4 s: 1e-12). A beam 1e6 times stiffer
     # than aluminium moves as a rigid body to ~1e-7; generalised-α (ρ∞ = 0, which damps
-    # the stiff beam modes with ωh ≫ 1) errs by O(h²) ≈ 1e-6 of the joint angles at
-    # h = 2.5e-4 s on motions of a few rad/s: 2e-6 relative.
+    # the stiff beam modes with ωh ≫ 1) errs by O(h²): measured 9.8e-7 of the joint angles
+    # at h = 2.5e-4 s and 2.3e-7 at h = 1.25e-4 s (order 2), so the 1e-6 at 1.25e-4.
     from flexlink.engine.torques import rigid_model
 
     robot = _stiff_arm()
@@ -56,24 +56,28 @@ def test_rigid_limit_equals_the_forward_dynamics_of_the_rigid_model():
     def tau(t):
         return np.array([0.8 * np.sin(3 * t), 0.3 * np.cos(2 * t)])
 
-    res = fl.simulate_robot(robot, t_end=0.5, dt=2.5e-4, torques=tau, rho_inf=0.0,
-                            output_every=40)  # fmt: skip
+    res = fl.simulate_robot(robot, t_end=0.5, dt=1.25e-4, torques=tau, rho_inf=0.0,
+                            output_every=80)  # fmt: skip
     ref = fl.JointTrajectory.from_torques(rigid_model(robot), np.zeros(2), np.zeros(2), tau,
                                           0.5, dt=1e-4)  # fmt: skip
     Q = np.array([ref(t)[0] for t in res.t])
-    np.testing.assert_allclose(res.q, Q, rtol=0, atol=2e-6 * np.abs(Q).max())
+    np.testing.assert_allclose(res.q, Q, rtol=0, atol=1e-6 * np.abs(Q).max())
 
 
-def test_a_free_hub_keeps_its_angular_momentum():
+def test_a_free_hub_keeps_its_angular_momentum_and_its_energy():
     # Oracle: the total angular momentum about the hub axis, H = I_hub Ω + ∫ρA (R × V)_z,
-    # computed here from the beam's fields (R = (a + x + s, v), V = Ω ẑ × R + (ṡ, v̇)) by
-    # Gauss quadrature. No torque acts, so H is constant; the beam, released undeformed
-    # while spinning, stretches and swings and trades momentum with the hub (its speed
-    # moves by 4e-5). The linear model conserves H up to terms of second order in the
-    # deformation (s/L ~ 1e-5): measured 1.5e-9; 1e-7.
+    # and the energy E = ½ I_hub Ω² + ½∫ρA |V|² + ½ dᵀK_e d, computed here from the
+    # beam's fields (R = (a + x + s, v), V = Ω ẑ × R + (ṡ, v̇)) by Gauss quadrature. No
+    # torque and no gravity act, so both are constant; the beam, released undeformed while
+    # spinning, stretches and swings and trades momentum with the hub (its speed moves by
+    # 1e-5 of itself). The linear model conserves them up to terms of second order in the
+    # deformation (s/L ~ 1e-5) and the average-acceleration rule (ρ∞ = 1) adds no
+    # dissipation: measured 1.5e-9 (H) and 3e-9 (E); 1e-7.
+    from flexlink.fe import banded as bd
     from flexlink.fe.assembly import quadrature
 
     robot = fl.robots.load("hub_beam")
+    robot.model.gravity = pin.Motion.Zero()
     res = fl.simulate_robot(robot, t_end=2.0, dt=1e-3, torques=np.zeros(1),
                             initial={"q": np.zeros(1), "v": np.array([2.0]), "links": "rest"},
                             output_every=50)  # fmt: skip
@@ -81,16 +85,21 @@ def test_a_free_hub_keeps_its_angular_momentum():
     m = r.model
     x, W, _ = quadrature(m.beam)
     x, W = x.ravel(), W.ravel()
-    H = []
+    Ke = m.stiffness_stack[0]
+    H, E = [], []
     for k in range(r.t.size):
         Om = res.v[k, 0]
         s, v = m.interpolate(r.d[k], "s", x), m.interpolate(r.d[k], "v", x)
         sd, vd = m.interpolate(r.d_dot[k], "s", x), m.interpolate(r.d_dot[k], "v", x)
         X, Y = 0.3 + x + s, v
-        H.append(0.3 * Om + np.sum(1.2 * W * (X * (Om * X + vd) - Y * (-Om * Y + sd))))
-    H = np.array(H)
-    assert np.ptp(res.v[:, 0]) > 1e-5 * res.v[0, 0]  # momentum really moves around
+        Vx, Vy = -Om * Y + sd, Om * X + vd
+        H.append(0.3 * Om + np.sum(1.2 * W * (X * Vy - Y * Vx)))
+        E.append(0.15 * Om**2 + 0.5 * np.sum(1.2 * W * (Vx**2 + Vy**2))
+                 + 0.5 * r.d[k] @ bd.matvec(Ke, r.d[k]))  # fmt: skip
+    H, E = np.array(H), np.array(E)
+    assert np.ptp(res.v[:, 0]) > 1e-6 * res.v[0, 0]  # momentum really moves around
     assert np.abs(H - H[0]).max() < 1e-7 * abs(H[0])
+    assert np.abs(E - E[0]).max() < 1e-7 * abs(E[0])
 
 
 def test_bad_torques_and_controllers_are_named_and_results_kept():
