@@ -261,3 +261,34 @@ def test_the_effective_mass_matrix_is_symmetric():
         M = pin.crba(rigid, rigid.createData(), q)
         M = np.triu(M) + np.triu(M, 1).T
         assert np.linalg.eigvalsh(M - 0.5 * (A + A.T)).min() > -1e-12 * np.abs(M).max(), name
+
+
+def test_careless_torque_driven_inputs_are_named():
+    robot = fl.robots.load("planar_two_link")
+    cases = [
+        (dict(torques="zero"), "torques must be 2 numbers"),
+        (dict(torques=[np.nan, 0.0]), "torques must be finite"),
+        (dict(torques=lambda t, s, x: np.zeros(2)), "tau\\(t\\) or a controller"),
+        (dict(torques=lambda t: {"a": 1}), "torques at t = 0 s must be 2 numbers"),
+        (dict(torques=lambda t: 1 / 0), "raised at t = 0 s: ZeroDivisionError"),
+        (dict(torques=np.zeros(2), initial={"q": [np.nan, 0.0]}), r"initial\['q'\]"),
+        (dict(torques=np.zeros(2), initial="bogus"), "initial must be"),
+        (dict(torques=np.zeros(2), output_dt=0.1), "output_dt"),
+        (dict(torques=np.zeros(2), t_end=1e6, dt=1e-3), "steps"),
+    ]
+    for kwargs, match in cases:
+        kw = dict(t_end=0.05, dt=1e-2)
+        kw.update(kwargs)
+        with pytest.raises(ValueError, match=match):
+            fl.simulate_robot(robot, **kw)
+    # a single joint name is a list of one; a controller asking for a link that is not there
+    traj = fl.JointTrajectory.point_to_point(robot.model, [0, 0], [0.1, 0.1], 0.05)
+    res = fl.simulate_robot(robot, traj, t_end=0.05, dt=1e-2, torques=np.zeros(2), free="elbow")
+    assert res.q.shape[1] == 2
+
+    def asks(t, state):
+        state.tip("wing", "v")
+        return np.zeros(2)
+
+    with pytest.raises(ValueError, match="no flexible link 'wing'"):
+        fl.simulate_robot(robot, t_end=0.05, dt=1e-2, torques=asks)

@@ -77,13 +77,18 @@ class RobotState:
         """Field ``name`` of link ``link`` at span positions ``x`` (see ``BeamModel.interpolate``):
         ``"v"``, ``"w"`` (deflections), ``"curv_v"`` (curvature: a strain gauge reads
         ``−y κ``), ...; ``rate=True`` for its time derivative."""
-        d = (self.d_dot if rate else self.d)[link]
+        d = (self.d_dot if rate else self.d)[self._link(link)]
         return self._models[link].interpolate(d, name, x)
 
     def tip(self, link: str, name: str, rate: bool = False) -> float:
         """DOF ``name`` at link ``link``'s tip (or its rate)."""
-        m = self._models[link]
+        m = self._models[self._link(link)]
         return float((self.d_dot if rate else self.d)[link][m.dofs.tip(name)])
+
+    def _link(self, link: str) -> str:
+        if link not in self._models:
+            raise ValueError(f"no flexible link {link!r}; the links are {list(self._models)}")
+        return link
 
 
 class _Link:
@@ -494,13 +499,26 @@ def _kinds_of_torque(torques, nv: int):
             ]
         except (TypeError, ValueError):  # pragma: no cover - builtins
             params = [None]
+        if params and len(params) > 2:
+            raise ValueError(
+                "torques must be tau(t) or a controller tau(t, state); the callable takes "
+                f"{len(params)} arguments"
+            )
         return ("controller" if len(params) >= 2 else "time"), torques
-    tau = np.asarray(torques, dtype=float)
-    if tau.shape != (nv,) or not np.all(np.isfinite(tau)):
+    try:
+        tau = np.asarray(torques, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"torques must be {nv} numbers (one per velocity of the robot's joints), a callable "
+            f"tau(t) or a controller tau(t, state); got {torques!r}"
+        ) from None
+    if tau.shape != (nv,):
         raise ValueError(
             f"torques must be {nv} finite numbers (one per velocity of the robot's joints), "
             f"a callable tau(t) or a controller tau(t, state); got shape {tau.shape}"
         )
+    if not np.all(np.isfinite(tau)):
+        raise ValueError(f"torques must be finite, got {tau.tolist()}")
     return "array", tau
 
 
@@ -529,6 +547,10 @@ def _alpha_coefficients(rho_inf: float):
     af = r / (r + 1.0)
     g = 0.5 + af - am
     return am, af, g, 0.25 * (g + 0.5) ** 2
+
+
+#: Most steps one coupled run may take (its outputs are kept in memory).
+MAX_STEPS = 10**7
 
 
 def simulate_coupled(
@@ -561,7 +583,14 @@ def simulate_coupled(
     t_end = _checks.positive("t_end", t_end)
     if h > t_end:
         raise ValueError(f"dt ({h:g} s) must not exceed t_end ({t_end:g} s)")
+    if t_end / h > MAX_STEPS:
+        raise ValueError(
+            f"dt = {h:g} s would take {t_end / h:.3g} steps to reach t_end = {t_end:g} s (more "
+            f"than {MAX_STEPS:.0e} for a coupled run): choose a larger dt or a shorter t_end"
+        )
     n_steps = max(1, math.ceil(t_end / h - 1e-9))
+    if isinstance(free, str):
+        free = [free]
     if not (isinstance(output_every, int | np.integer) and output_every >= 1):
         raise ValueError(f"output_every must be a positive integer, got {output_every!r}")
     kind, tau_src = _kinds_of_torque(torques, nv)
@@ -599,6 +628,8 @@ def simulate_coupled(
             raise ValueError(
                 f"initial (q0, v0) must have shapes ({nq},), ({nv},); got {q0.shape}, {v0.shape}"
             )
+        if not (np.all(np.isfinite(q0)) and np.all(np.isfinite(v0))):
+            raise ValueError(f"initial q0 and v0 must be finite, got {q0.tolist()}, {v0.tolist()}")
     # the links: motions evaluated at (q, v, v̇) by state_at
     from .simulate import _frozen_downstream, _with_tip_body
 
@@ -623,7 +654,12 @@ def simulate_coupled(
             state = RobotState(t, q.copy(), v.copy(), dict(ds), dict(dds),
                                {lk.name: lk.model for lk in links})  # fmt: skip
             tau = tau_src(t, state)
-        tau = np.asarray(tau, dtype=float)
+        try:
+            tau = np.asarray(tau, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"torques at t = {t:g} s must be {nv} numbers (one per joint velocity), got {tau!r}"
+            ) from None
         if tau.shape != (nv,):
             raise ValueError(
                 f"torques at t = {t:g} s must be {nv} numbers (one per joint velocity), got "
@@ -647,7 +683,14 @@ def simulate_coupled(
         raise ValueError(f"links_initial must be 'static' or 'rest', got {links_initial!r}")
     q, v = q0.copy(), v0.copy()
     t = 0.0
-    tau = torque_at(0.0, q, v, ds, dds)
+    try:
+        tau = torque_at(0.0, q, v, ds, dds)
+    except ValueError:
+        raise
+    except Exception as exc:
+        raise ValueError(
+            f"the torques callable raised at t = 0 s: {type(exc).__name__}: {exc}"
+        ) from exc
     # the initial accelerations: one coupled solve with the state fixed (cd = cv = 0)
     vdot, ddds, q, v, ds, dds, tau_full, kins = stepper.solve(
         q,
