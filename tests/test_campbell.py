@@ -98,6 +98,33 @@ def test_without_coriolis_lag_is_flap_softened_by_omega_squared():
         np.testing.assert_allclose(cd.omega[:, g], expected, rtol=1e-8)
 
 
+def test_without_coriolis_every_speed_matches_a_dense_symmetric_solve():
+    # Coriolis off: the modes solve K(Ω) x = ω² M x, here densely at every speed,
+    # independently of the diagram's warm-started subspace iteration: the largest
+    # eigenvalues 1/ω² of Lᵀ K⁻¹ L (M = L Lᵀ) by scipy's eigvalsh. (Plain eigh(K, M)
+    # loses ~1e-8 on the lowest modes to the stiff axial DOFs: EA/EI = 1e4 here.)
+    # A hub radius and unequal stiffnesses, over a range where flap 1 crosses lag 1.
+    from scipy.linalg import cholesky, eigvalsh, solve
+
+    model = _blade(EI_z=1.1, EA=1e4, n=30)
+    speeds = np.linspace(0.0, 6.0, 41)
+    cd = fl.campbell(model, speeds, n=6, coriolis=False, hub_radius=0.3)
+    M = banded.to_dense(model.mass_band)
+    Lm = cholesky(M, lower=True)
+    for i, Om in enumerate(speeds):
+        st = fl.SupportState.rotation(omega=[0.0, 0.0, Om], hub_radius=0.3)
+        K = banded.to_dense(model.stiffness_band(st, include_alpha=False))
+        A = Lm.T @ solve(K, Lm, assume_a="sym")
+        exact = np.sort(1.0 / np.sqrt(eigvalsh(0.5 * (A + A.T))[-6:]))
+        # tracked-mode residual 1e-10 gives frequencies to ~1e-10 (measured 2.6e-10 at
+        # worst); the dense solve is at round-off: 1e-9 is that with margin
+        np.testing.assert_allclose(np.sort(cd.omega[i]), exact, rtol=1e-9)
+    # through the crossing each flap line keeps its family (its energy share stays clear)
+    for k in (1, 2):
+        col = cd.labels.index(f"flap {k}")
+        assert np.all(_shares(model, cd.shapes[:, col])["flap"] > 0.99)
+
+
 def test_coriolis_lowers_the_lag_lines_through_the_stretch():
     # Spin about z: C = 2Ω G_z couples v with the stretch s only. A gyroscopic coupling
     # of a low mode (lag) with higher ones (axial) pushes the low one down:

@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
-from scipy.linalg import lapack
+from scipy.linalg import eigh, lapack
 from scipy.optimize import linear_sum_assignment
 
 from .. import _checks
@@ -481,6 +481,16 @@ class _Solver:
         self.plain = 0  # plain iterations before the first Rayleigh-Ritz check
         self.from_scratch = 0
         self.iterations = 0
+        # Without gyroscopic terms (coriolis=False, or a speed axis that couples none)
+        # and with symmetric K0, K2, M, the modes solve K x = ω² M x: a real symmetric
+        # subspace iteration on K⁻¹M with half the columns, and a convergence rate per
+        # iteration that is the square of the first-order one's.
+        self.symmetric = (
+            self.warm
+            and not np.any(C1)
+            and all(_is_symmetric(bd.to_dense(B)) for B in (K0, K2, self.M))
+        )
+        self.Vs = None
 
     # ------------------------------------------------------------ from scratch
     def _scratch(self, speed: float, K, C, count: int):
@@ -514,12 +524,23 @@ class _Solver:
         ``previous`` (the tracked shapes of the last speed) among them (``None`` at the first)."""
         K = self.K0 + (speed * speed) * self.K2
         C = speed * self.C1
-        if self.warm and self.V is not None and previous is not None:
+        if self.symmetric and self.Vs is not None and previous is not None:
+            got = self._iterate_symmetric(K, previous)
+            if got is not None:
+                return got
+        elif self.warm and self.V is not None and previous is not None:
             got = self._iterate(speed, K, previous)
             if got is not None:
                 return got
         lam, Z, sigma = self._scratch(speed, K, C, min(self.k + GUARD, self.N))
-        if self.warm:
+        if self.symmetric:
+            if sigma == 0.0:
+                Zp = Z[: self.N, : self.p]
+                basis = np.linalg.svd(np.hstack([Zp.real, Zp.imag]), full_matrices=False)[0]
+                self.Vs = basis[:, : self.p // 2]
+            else:
+                self.Vs = None
+        elif self.warm:
             if sigma == 0.0:
                 Zp = Z[:, : self.p]
                 basis = np.linalg.svd(np.hstack([Zp.real, Zp.imag]), full_matrices=False)[0]
@@ -570,6 +591,52 @@ class _Solver:
         self.plain = 0
         return None
 
+    def _iterate_symmetric(self, K, previous: np.ndarray):
+        """Subspace iteration on ``K⁻¹M`` with a symmetric Rayleigh-Ritz step (no Coriolis).
+
+        The operator is self-adjoint in the mass inner product, so the Ritz values are
+        real, ``θ = 1/ω²``, and the residual ``‖K⁻¹M x − θ x‖ / (|θ| ‖x‖)`` is the one the
+        first-order iteration measures. A Ritz value ``θ ≤ 0`` (a divergence speed)
+        hands the speed back to the general solver.
+        """
+        kl, Md = self.kl, self.Md
+        lu, piv, info = lapack.dgbtrf(K.T, kl, kl)
+        if info != 0:
+            return None
+        V, k = self.Vs, self.k
+        plain = self.plain
+        for it in range(1, MAX_ITERATIONS + 1):
+            MV = Md @ V
+            W = lapack.dgbtrs(lu, kl, kl, MV, piv)[0]
+            if it > plain:
+                H = MV.T @ W
+                Mr = MV.T @ V
+                try:
+                    theta, Y = eigh(0.5 * (H + H.T), 0.5 * (Mr + Mr.T))
+                except np.linalg.LinAlgError:
+                    return None
+                order = np.argsort(-theta)[:k]
+                theta, Y = theta[order], Y[:, order]
+                if np.any(theta <= 0):
+                    return None
+                X = V @ Y
+                R = W @ Y - X * theta
+                resid = np.linalg.norm(R, axis=0) / (theta * np.linalg.norm(X, axis=0))
+                if np.all(resid <= EXTRA_TOLERANCE):
+                    lam = 1j / np.sqrt(theta)
+                    found = self._collect(lam, X.astype(complex))
+                    pick = _assign(previous, found.shapes, Md)
+                    if len(found) == k and np.all(
+                        resid[_rows_of(found, pick, lam)] <= TRACKED_TOLERANCE
+                    ):
+                        self.Vs = _orthonormal(W)
+                        self.plain = max(it - 1, 0)
+                        self.iterations += it
+                        return found, pick
+            V = _orthonormal(W)
+        self.plain = 0
+        return None
+
     def _tracked_ok(self, found: Modes, pick, theta, resid) -> bool:
         # Every kept pair has reached EXTRA_TOLERANCE (enough for the MAC); the modes
         # the tracking picks at this speed must reach TRACKED_TOLERANCE, both roots.
@@ -579,6 +646,16 @@ class _Solver:
             if not np.all(resid[near] <= TRACKED_TOLERANCE):
                 return False
         return True
+
+
+def _is_symmetric(A: np.ndarray) -> bool:
+    return bool(np.abs(A - A.T).max() <= 1e-12 * max(np.abs(A).max(), 1e-300))
+
+
+def _rows_of(found: Modes, pick, lam: np.ndarray) -> np.ndarray:
+    """Index into ``lam`` of each picked mode of ``found`` (the same eigenvalue)."""
+    picked = found.eigenvalues[pick]
+    return np.argmin(np.abs(lam[None, :] - picked[:, None]), axis=1)
 
 
 def _orthonormal(W: np.ndarray) -> np.ndarray:
