@@ -2,9 +2,8 @@
 
 The protocol every motion answers (``kinematics``, ``placement``,
 ``in_plane``, ``is_steady``, ``params``) is documented in :mod:`.base`;
-:class:`~.tabulated.Tabulated` (sampled data) lives in :mod:`.tabulated`.
-Both are re-exported here, so ``flexlink.motion.motions`` keeps every name
-it had.
+:class:`~.tabulated.Tabulated` (sampled data) lives in :mod:`.tabulated`;
+the package re-exports all of them.
 
 All vectors are in the root frame ``b`` (beam along ``b``-x). Gravity is
 given in the world frame with the orientation of ``b`` at ``t = 0``
@@ -38,26 +37,17 @@ from .base import (
     _rotation_matrix,
     _unit,
     _vec,
-    checked_kinematics,
     jsonable,
-    state_from_kinematics,
 )
-from .tabulated import Tabulated
 
 __all__ = [
     "AxisRotation",
     "ConstantRotation",
     "Fixed",
     "FunctionMotion",
-    "Kinematics",
-    "Motion",
     "SpinUp",
     "SpinUpDown",
-    "Tabulated",
     "as_motion",
-    "checked_kinematics",
-    "jsonable",
-    "state_from_kinematics",
 ]
 
 
