@@ -490,7 +490,6 @@ class _Solver:
             and not np.any(C1)
             and all(_is_symmetric(bd.to_dense(B)) for B in (K0, K2, self.M))
         )
-        self.Vs = None
 
     # ------------------------------------------------------------ from scratch
     def _scratch(self, speed: float, K, C, count: int):
@@ -524,29 +523,20 @@ class _Solver:
         ``previous`` (the tracked shapes of the last speed) among them (``None`` at the first)."""
         K = self.K0 + (speed * speed) * self.K2
         C = speed * self.C1
-        if self.symmetric and self.Vs is not None and previous is not None:
-            got = self._iterate_symmetric(K, previous)
-            if got is not None:
-                return got
-        elif self.warm and self.V is not None and previous is not None:
+        if self.warm and self.V is not None and previous is not None:
             got = self._iterate(speed, K, previous)
             if got is not None:
                 return got
         lam, Z, sigma = self._scratch(speed, K, C, min(self.k + GUARD, self.N))
-        if self.symmetric:
+        if self.warm:
+            self.V = None
             if sigma == 0.0:
-                Zp = Z[: self.N, : self.p]
+                # the symmetric iteration works on the displacements alone, one real
+                # column per mode; the first-order one on the state, two per mode
+                rows, cols = (self.N, self.p // 2) if self.symmetric else (2 * self.N, self.p)
+                Zp = Z[:rows, : self.p]
                 basis = np.linalg.svd(np.hstack([Zp.real, Zp.imag]), full_matrices=False)[0]
-                self.Vs = basis[:, : self.p // 2]
-            else:
-                self.Vs = None
-        elif self.warm:
-            if sigma == 0.0:
-                Zp = Z[:, : self.p]
-                basis = np.linalg.svd(np.hstack([Zp.real, Zp.imag]), full_matrices=False)[0]
-                self.V = basis[:, : self.p]
-            else:
-                self.V = None
+                self.V = basis[:, :cols]
         found = self._collect(lam, Z[: self.N])
         return found, (None if previous is None else _assign(previous, found.shapes, self.Md))
 
@@ -555,87 +545,96 @@ class _Solver:
 
     def _iterate(self, speed: float, K, previous: np.ndarray):
         """Block subspace iteration with Rayleigh-Ritz from the previous speed's basis."""
-        N, kl, gamma = self.N, self.kl, self.gamma
+        kl = self.kl
         lu, piv, info = lapack.dgbtrf(K.T, kl, kl)
         if info != 0:
             return None
-        nCM = np.hstack([-speed * self.C1d, -gamma * self.Md])  # −[C, γM], one product
+        if self.symmetric:
+            apply, ritz = self._symmetric_steps(lu, piv)
+        else:
+            apply, ritz = self._first_order_steps(speed, lu, piv)
         V = self.V
-        wanted = 2 * self.k
         plain = self.plain
         for it in range(1, MAX_ITERATIONS + 1):
-            a = lapack.dgbtrs(lu, kl, kl, nCM @ V, piv)[0]
-            Wb = np.empty_like(V)
-            Wb[:N] = a
-            Wb[N:] = V[:N] * (1.0 / gamma)
+            W = apply(V)
             if it > plain:
-                H = V.T @ Wb
-                theta, Y = np.linalg.eig(H)
-                order = np.argsort(-np.abs(theta))[:wanted]
-                theta, Y = theta[order], Y[:, order]
-                X = V @ Y
-                R = Wb @ Y - X * theta
-                resid = np.sqrt(
-                    np.einsum("ij,ij->j", R.real, R.real) + np.einsum("ij,ij->j", R.imag, R.imag)
-                ) / np.abs(theta)
+                got = ritz(V, W)
+                if got is None:
+                    return None
+                lam, X, resid = got
                 if np.all(resid <= EXTRA_TOLERANCE):
-                    lam = 1.0 / theta
-                    found = self._collect(lam, X[:N])
+                    found = self._collect(lam, X)
                     pick = _assign(previous, found.shapes, self.Md)
-                    if len(found) == self.k and self._tracked_ok(found, pick, theta, resid):
-                        self.V = _orthonormal(Wb)
-                        self.plain = max(it - 1, 0)
-                        self.iterations += it
-                        return found, pick
-            V = _orthonormal(Wb)
-        self.plain = 0
-        return None
-
-    def _iterate_symmetric(self, K, previous: np.ndarray):
-        """Subspace iteration on ``K⁻¹M`` with a symmetric Rayleigh-Ritz step (no Coriolis).
-
-        The operator is self-adjoint in the mass inner product, so the Ritz values are
-        real, ``θ = 1/ω²``, and the residual ``‖K⁻¹M x − θ x‖ / (|θ| ‖x‖)`` is the one the
-        first-order iteration measures. A Ritz value ``θ ≤ 0`` (a divergence speed)
-        hands the speed back to the general solver.
-        """
-        kl, Md = self.kl, self.Md
-        lu, piv, info = lapack.dgbtrf(K.T, kl, kl)
-        if info != 0:
-            return None
-        V, k = self.Vs, self.k
-        plain = self.plain
-        for it in range(1, MAX_ITERATIONS + 1):
-            MV = Md @ V
-            W = lapack.dgbtrs(lu, kl, kl, MV, piv)[0]
-            if it > plain:
-                H = MV.T @ W
-                Mr = MV.T @ V
-                try:
-                    theta, Y = eigh(0.5 * (H + H.T), 0.5 * (Mr + Mr.T))
-                except np.linalg.LinAlgError:
-                    return None
-                order = np.argsort(-theta)[:k]
-                theta, Y = theta[order], Y[:, order]
-                if np.any(theta <= 0):
-                    return None
-                X = V @ Y
-                R = W @ Y - X * theta
-                resid = np.linalg.norm(R, axis=0) / (theta * np.linalg.norm(X, axis=0))
-                if np.all(resid <= EXTRA_TOLERANCE):
-                    lam = 1j / np.sqrt(theta)
-                    found = self._collect(lam, X.astype(complex))
-                    pick = _assign(previous, found.shapes, Md)
-                    if len(found) == k and np.all(
-                        resid[_rows_of(found, pick, lam)] <= TRACKED_TOLERANCE
-                    ):
-                        self.Vs = _orthonormal(W)
+                    if len(found) == self.k and self._tracked_ok(found, pick, 1.0 / lam, resid):
+                        self.V = _orthonormal(W)
                         self.plain = max(it - 1, 0)
                         self.iterations += it
                         return found, pick
             V = _orthonormal(W)
         self.plain = 0
         return None
+
+    def _first_order_steps(self, speed: float, lu, piv):
+        """Apply and Ritz steps of the shift-invert state-space operator (with Coriolis).
+
+        Its Ritz values are ``θ = 1/λ``, two per mode; the residual is
+        ``‖Op y − θ y‖ / |θ|`` for unit ``y``.
+        """
+        N, kl, gamma = self.N, self.kl, self.gamma
+        nCM = np.hstack([-speed * self.C1d, -gamma * self.Md])  # −[C, γM], one product
+        wanted = 2 * self.k
+
+        def apply(V):
+            W = np.empty_like(V)
+            W[:N] = lapack.dgbtrs(lu, kl, kl, nCM @ V, piv)[0]
+            W[N:] = V[:N] * (1.0 / gamma)
+            return W
+
+        def ritz(V, W):
+            theta, Y = np.linalg.eig(V.T @ W)
+            order = np.argsort(-np.abs(theta))[:wanted]
+            theta, Y = theta[order], Y[:, order]
+            X = V @ Y
+            R = W @ Y - X * theta
+            resid = np.sqrt(
+                np.einsum("ij,ij->j", R.real, R.real) + np.einsum("ij,ij->j", R.imag, R.imag)
+            ) / np.abs(theta)
+            return 1.0 / theta, X[:N], resid
+
+        return apply, ritz
+
+    def _symmetric_steps(self, lu, piv):
+        """Apply and Ritz steps of ``K⁻¹M`` with a symmetric Rayleigh-Ritz step (no Coriolis).
+
+        The operator is self-adjoint in the mass inner product, so the Ritz values are
+        real, ``θ = 1/ω²``, and the residual ``‖K⁻¹M x − θ x‖ / (|θ| ‖x‖)`` is the one the
+        first-order iteration measures. A Ritz value ``θ ≤ 0`` (a divergence speed)
+        hands the speed back to the general solver.
+        """
+        kl, Md, k = self.kl, self.Md, self.k
+        MV = None  # M V of the last apply, reused by its Ritz step
+
+        def apply(V):
+            nonlocal MV
+            MV = Md @ V
+            return lapack.dgbtrs(lu, kl, kl, MV, piv)[0]
+
+        def ritz(V, W):
+            H, Mr = MV.T @ W, MV.T @ V
+            try:
+                theta, Y = eigh(0.5 * (H + H.T), 0.5 * (Mr + Mr.T))
+            except np.linalg.LinAlgError:
+                return None
+            order = np.argsort(-theta)[:k]
+            theta, Y = theta[order], Y[:, order]
+            if np.any(theta <= 0):
+                return None
+            X = V @ Y
+            R = W @ Y - X * theta
+            resid = np.linalg.norm(R, axis=0) / (theta * np.linalg.norm(X, axis=0))
+            return 1j / np.sqrt(theta), X.astype(complex), resid
+
+        return apply, ritz
 
     def _tracked_ok(self, found: Modes, pick, theta, resid) -> bool:
         # Every kept pair has reached EXTRA_TOLERANCE (enough for the MAC); the modes
@@ -650,12 +649,6 @@ class _Solver:
 
 def _is_symmetric(A: np.ndarray) -> bool:
     return bool(np.abs(A - A.T).max() <= 1e-12 * max(np.abs(A).max(), 1e-300))
-
-
-def _rows_of(found: Modes, pick, lam: np.ndarray) -> np.ndarray:
-    """Index into ``lam`` of each picked mode of ``found`` (the same eigenvalue)."""
-    picked = found.eigenvalues[pick]
-    return np.argmin(np.abs(lam[None, :] - picked[:, None]), axis=1)
 
 
 def _orthonormal(W: np.ndarray) -> np.ndarray:
