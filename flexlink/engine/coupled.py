@@ -505,21 +505,31 @@ def _kinds_of_torque(torques, nv: int):
                 f"{len(params)} arguments"
             )
         return ("controller" if len(params) >= 2 else "time"), torques
+    return "array", _torque_vector(
+        torques, nv, "torques", ", a callable tau(t) or a controller tau(t, state)"
+    )
+
+
+def _torque_vector(value, nv: int, what: str, alternatives: str = "") -> np.ndarray:
+    """``value`` as ``nv`` finite joint torques (N·m, N); errors name ``what``.
+
+    Called once per step on a controller's output: the finiteness test is one sum.
+    """
     try:
-        tau = np.asarray(torques, dtype=float)
+        tau = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise ValueError(
-            f"torques must be {nv} numbers (one per velocity of the robot's joints), a callable "
-            f"tau(t) or a controller tau(t, state); got {torques!r}"
+            f"{what} must be {nv} numbers (one per velocity of the robot's joints)"
+            f"{alternatives}; got {value!r}"
         ) from None
     if tau.shape != (nv,):
         raise ValueError(
-            f"torques must be {nv} finite numbers (one per velocity of the robot's joints), "
-            f"a callable tau(t) or a controller tau(t, state); got shape {tau.shape}"
+            f"{what} must be {nv} finite numbers (one per velocity of the robot's joints)"
+            f"{alternatives}; got shape {tau.shape}"
         )
-    if not np.all(np.isfinite(tau)):
-        raise ValueError(f"torques must be finite, got {tau.tolist()}")
-    return "array", tau
+    if not math.isfinite(tau.sum()) and not np.isfinite(tau).all():
+        raise ValueError(f"{what} must be finite; these are not finite: {tau.tolist()}")
+    return tau
 
 
 def _step_coefficients(h, am, af, gam, beta) -> np.ndarray:
@@ -654,20 +664,7 @@ def simulate_coupled(
             state = RobotState(t, q.copy(), v.copy(), dict(ds), dict(dds),
                                {lk.name: lk.model for lk in links})  # fmt: skip
             tau = tau_src(t, state)
-        try:
-            tau = np.asarray(tau, dtype=float)
-        except (TypeError, ValueError):
-            raise ValueError(
-                f"torques at t = {t:g} s must be {nv} numbers (one per joint velocity), got {tau!r}"
-            ) from None
-        if tau.shape != (nv,):
-            raise ValueError(
-                f"torques at t = {t:g} s must be {nv} numbers (one per joint velocity), got "
-                f"shape {tau.shape}"
-            )
-        if not math.isfinite(tau.sum()) and not np.isfinite(tau).all():
-            raise ValueError(f"torques at t = {t:g} s are not finite: {tau.tolist()}")
-        return tau
+        return _torque_vector(tau, nv, f"torques at t = {t:g} s")
 
     # initial beam states and accelerations: consistent with the robot at t = 0
     ds = {L.name: np.zeros(L.n) for L in links}
