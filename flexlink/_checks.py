@@ -103,6 +103,23 @@ def array1d(
     return a
 
 
+def step_count(dt, t_end, max_steps: int, context: str = "") -> tuple[float, float, int]:
+    """``(dt, t_end, n)``: both checked positive with ``dt <= t_end``, and the number of
+    fixed steps ``n`` (≥ 1) that reach ``t_end``, at most ``max_steps`` (``context`` says
+    whose cap it is in the message)."""
+    h = positive("dt", dt)
+    t_end = positive("t_end", t_end)
+    if h > t_end:
+        raise ValueError(f"dt ({h:g} s) must not exceed t_end ({t_end:g} s)")
+    ratio = t_end / h
+    if not ratio <= max_steps:
+        raise ValueError(
+            f"dt = {h:g} s would take {ratio:.3g} steps to reach t_end = {t_end:g} s (more "
+            f"than {max_steps:.0e}{context}): choose a larger dt or a shorter t_end"
+        )
+    return h, t_end, max(1, math.ceil(ratio - 1e-9))
+
+
 def choice(name: str, value: str, options: tuple[str, ...]) -> str:
     """Return ``value`` if it is one of ``options``, else raise naming them."""
     if not isinstance(value, str) or value.lower() not in options:

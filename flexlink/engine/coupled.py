@@ -589,16 +589,7 @@ def simulate_coupled(
     pin = pinocchio()
     model = robot.model
     nq, nv = model.nq, model.nv
-    h = _checks.positive("dt", dt)
-    t_end = _checks.positive("t_end", t_end)
-    if h > t_end:
-        raise ValueError(f"dt ({h:g} s) must not exceed t_end ({t_end:g} s)")
-    if t_end / h > MAX_STEPS:
-        raise ValueError(
-            f"dt = {h:g} s would take {t_end / h:.3g} steps to reach t_end = {t_end:g} s (more "
-            f"than {MAX_STEPS:.0e} for a coupled run): choose a larger dt or a shorter t_end"
-        )
-    n_steps = max(1, math.ceil(t_end / h - 1e-9))
+    h, t_end, n_steps = _checks.step_count(dt, t_end, MAX_STEPS, " for a coupled run")
     if isinstance(free, str):
         free = [free]
     if not (isinstance(output_every, int | np.integer) and output_every >= 1):

@@ -129,19 +129,10 @@ class Integrator:
         if not isinstance(model, BeamModel):
             raise ValueError(f"model must be a flexlink.BeamModel, got {type(model).__name__}")
         mot: Motion = as_motion(motion)
-        h = _checks.positive("dt", dt)
         if t_end is not None:
-            t_end = _checks.positive("t_end", t_end)
-            if h > t_end:
-                raise ValueError(f"dt ({h:g} s) must not exceed t_end ({t_end:g} s)")
-            ratio = t_end / h
-            if not ratio <= MAX_STEPS:
-                raise ValueError(
-                    f"dt = {h:g} s would take {ratio:.3g} steps to reach t_end = {t_end:g} s "
-                    f"(more than {MAX_STEPS:.0e}): choose a larger dt"
-                )
-            self._n_total = max(1, math.ceil(ratio - 1e-9))
+            h, t_end, self._n_total = _checks.step_count(dt, t_end, MAX_STEPS)
         else:
+            h = _checks.positive("dt", dt)
             self._n_total = None
         scheme = Newmark() if scheme is None else scheme
         if not isinstance(scheme, Scheme):
