@@ -430,11 +430,16 @@ class TipBody:
         Inertia tensor about the centre of mass, kg·m², in ``b``'s directions:
         symmetric, positive semi-definite, with principal moments that obey
         the triangle inequalities of a physical body (``J₁ + J₂ ≥ J₃``).
+    physical : bool
+        Check the triangle inequalities (default). ``False`` accepts any
+        positive semi-definite tensor, as tables do whose tip inertias no body
+        has (BModes' CertTest deck 2 gives 1.75, 2.5 and 10 kg·m²).
     """
 
     mass: float
     offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
     inertia: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+    physical: bool = True
 
     def __post_init__(self) -> None:
         object.__setattr__(
@@ -464,7 +469,9 @@ class TipBody:
                 f"TipBody.inertia must be positive semi-definite; its principal moments are "
                 f"{principal.tolist()} kg·m²"
             )
-        if principal[0] + principal[1] < principal[2] - 1e-9 * scale:
+        if not isinstance(self.physical, bool):
+            raise ValueError(f"TipBody.physical must be True or False, got {self.physical!r}")
+        if self.physical and principal[0] + principal[1] < principal[2] - 1e-9 * scale:
             raise ValueError(
                 f"TipBody.inertia has principal moments {principal.tolist()} kg·m², which "
                 "break the triangle inequality J₁ + J₂ ≥ J₃ of a physical body (check that "
@@ -498,6 +505,21 @@ class TipBody:
     def is_point_mass(self) -> bool:
         """Zero offset and zero inertia: the body is today's point mass at the tip."""
         return not (np.any(self.offset) or np.any(self.inertia))
+
+    def rotated(self, angle: float) -> TipBody:
+        """The same body turned by ``angle`` (rad) about ``b``'s x axis (a blade's pitch).
+
+        Returns
+        -------
+        TipBody
+            Offset ``R c`` and inertia ``R J Rᵀ`` with ``R`` the rotation about x.
+        """
+        c, s = math.cos(angle), math.sin(angle)
+        R = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+        J = R @ self.inertia @ R.T
+        return TipBody(
+            self.mass, offset=R @ self.offset, inertia=0.5 * (J + J.T), physical=self.physical
+        )
 
 
 def _tip_body(tip_mass, tip_body) -> TipBody | None:

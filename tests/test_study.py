@@ -119,8 +119,8 @@ def write_twin_toml(folder, *, rpm=20.0, length=8.0, hub=0.5, precone=2.5, tip=2
         EA_N = {fmt(cols[7])}
         GJ_Nm2 = {fmt(cols[6])}
         rhoJ_kgm = {fmt([a + b for a, b in zip(cols[2], cols[3], strict=True)])}
-        rhoI_flap_kgm = [0.0, 0.0, 0.0, 0.0]
-        rhoI_edge_kgm = [0.0, 0.0, 0.0, 0.0]
+        rhoI_flap_kgm = {fmt(cols[2])}
+        rhoI_edge_kgm = {fmt(cols[3])}
         [blade.tip_body]
         mass_kg = {tip}
         [rotor]
@@ -139,7 +139,8 @@ def write_twin_toml(folder, *, rpm=20.0, length=8.0, hub=0.5, precone=2.5, tip=2
 def test_a_bmodes_deck_and_its_toml_twin_give_the_same_model(tmp_path):
     deck = fl.load_study(write_deck(tmp_path), drop_unsupported=True)
     twin = fl.load_study(write_twin_toml(tmp_path))
-    # the deck's torsion (tor_stff, flp_iner + edge_iner) is the twin's GJ, rhoJ
+    # the deck's torsion (tor_stff, flp_iner + edge_iner) is the twin's GJ, rhoJ, its
+    # flp_iner, edge_iner the twin's section inertias (no offsets: no parallel-axis shares)
     assert deck.dropped == () and twin.dropped == ()
     a, b = beam_columns(deck.beam), beam_columns(twin.beam)
     assert a.keys() == b.keys()
@@ -169,7 +170,15 @@ def test_deck_properties_are_the_element_midpoint_values(tmp_path):
             mid = 0.5 * (nodes[i] + nodes[i + 1])
             x = nodes[i] + g * (nodes[i + 1] - nodes[i])
             np.testing.assert_allclose(p.at(name, x), np.interp(mid, xs, col), rtol=1e-13)
-    assert not np.any(p.rhoI_y) and not np.any(p.rhoI_z)  # no rotary inertia in bending
+    # torsion and the section inertias too (BModes samples them alike); an Euler-Bernoulli
+    # beam, so flp_iner, edge_iner act in torsion (its inertia, the propeller moment) only
+    assert study.beam.theory == "euler-bernoulli"
+    for k, name in ((6, "GJ"), (2, "rhoI_y"), (3, "rhoI_z")):
+        col = np.array([r[k] for r in ROWS])
+        for i in range(nodes.size - 1):
+            mid = 0.5 * (nodes[i] + nodes[i + 1])
+            x = nodes[i] + g * (nodes[i + 1] - nodes[i])
+            np.testing.assert_allclose(p.at(name, x), np.interp(mid, xs, col), rtol=1e-13)
     # the tail mass (centrifugal stiffening) of the stepped table: within 1e-8
     mids = 0.5 * (nodes[1:] + nodes[:-1])
     m_el = np.interp(mids, xs, [r[1] for r in ROWS]) * np.diff(nodes)
@@ -210,8 +219,13 @@ def test_table_to_beam_passes_only_the_nonzero_section_columns(monkeypatch):
     table_to_beam(t, n_elements=4, pitch=0.1)
     np.testing.assert_array_equal(seen["GJ"], [5e3, 5e3])
     np.testing.assert_allclose(seen["twist"], [0.3, 0.1])  # pitch added
+    # the pitch turns the offsets with the section: (y, z) -> R(0.1)(y, z)
+    np.testing.assert_allclose(seen["cm_y"], [0.0, 0.01 * math.cos(0.1)], rtol=1e-15)
+    np.testing.assert_allclose(seen["cm_z"], [0.0, 0.01 * math.sin(0.1)], rtol=1e-15)
+    assert seen["tc_y"] is None
+    table_to_beam(t, n_elements=4)  # no pitch: the columns as given
     np.testing.assert_array_equal(seen["cm_y"], [0.0, 0.01])
-    assert seen["cm_z"] is None and seen["tc_y"] is None
+    assert seen["cm_z"] is None
 
 
 # ------------------------------------------------------------- pyBModes decks

@@ -177,9 +177,9 @@ _STEP = 1e-9
 def midpoint_table(table: BladeTable, nodes) -> BladeTable:
     """The table whose properties are constant over each element at their mid-point values.
 
-    This is how BModes samples a deck's section properties. The twist (and,
-    for the record, every blade-section column) stays linear between the
-    original stations, as BModes interpolates the twist at the Gauss points.
+    This is how BModes samples a deck's section properties (the torsion
+    stiffness and inertia and the offsets too). The twist alone stays linear
+    between the original stations, as BModes interpolates it at the Gauss points.
     The result is an ordinary linear table: two stations at each interior
     node, ``_STEP`` of the shortest element apart.
     """
@@ -196,7 +196,7 @@ def midpoint_table(table: BladeTable, nodes) -> BladeTable:
     for name, values in table.columns().items():
         if name == "station":
             continue
-        if name in SECTION:
+        if name == "twist":
             out[name] = np.interp(stations, xs, values)
         else:
             out[name] = np.interp(mid, xs, values)[elem]
@@ -246,8 +246,16 @@ def table_to_beam(
     for name in table.present_sections():
         kwargs[name] = getattr(table, name)
     if pitch != 0.0:
+        # pitch turns the whole blade about x: its twist, its section offsets and its tip body
         base = kwargs.get("twist", np.zeros_like(table.station))
         kwargs["twist"] = base + pitch
+        c, s = np.cos(pitch), np.sin(pitch)
+        for y, z in (("cm_y", "cm_z"), ("sc_y", "sc_z"), ("tc_y", "tc_z")):
+            if y in kwargs or z in kwargs:
+                ey, ez = kwargs.get(y, 0.0), kwargs.get(z, 0.0)
+                kwargs[y], kwargs[z] = c * ey - s * ez, s * ey + c * ez
+        if tip_body is not None:
+            tip_body = tip_body.rotated(pitch)
     return Beam.from_table(
         table.station, nodes=nodes, theory=theory, tip_body=tip_body, n_elements=1, **kwargs
     )

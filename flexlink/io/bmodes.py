@@ -131,6 +131,14 @@ class _Lines:
         self.pos += 1
         return toks[:n]
 
+    def label(self) -> str:
+        """The label (second token) of the next non-blank line, without consuming it."""
+        k = self.pos
+        while k < len(self.lines) and not self.lines[k].strip():
+            k += 1
+        toks = self.lines[k].split() if k < len(self.lines) else []
+        return toks[1] if len(toks) > 1 else ""
+
     def number(self, name: str) -> float:
         tok = self.tokens(1, name)[0]
         try:
@@ -160,6 +168,9 @@ def read_bmi(path) -> dict:
     r.comment()
     r.comment()
     for name in TIP:
+        if name == "cm_axial" and not r.label().startswith("cm_axial"):
+            deck[name] = 0.0  # BModes before v3.00 has no cm_axial line
+            continue
         deck[name] = r.number(name)
     r.comment()
     r.comment()
@@ -214,6 +225,60 @@ def read_sec_props(path) -> dict:
     return {name: arr[:, k] for k, name in enumerate(SEC_COLUMNS)}
 
 
+def _section_table(sp: dict, m: dict, span: float, *, source: str, sec_path) -> BladeTable:
+    """BModes' section columns (times their multipliers) as flexlink's table.
+
+    BModes' element (pyBModes' ``element_matrices``) bends about the reference
+    (shear-centre) axis with the deck's ``flp_stff``, ``edge_stff`` and couples
+    axial and bending through ``EA·e_t`` alone, so its stiffnesses are about the
+    reference axis; its torsional inertia ``flp_iner + edge_iner`` and the
+    propeller term ``Ω²(edge_iner − flp_iner) cos 2θ`` take the inertias about
+    it too, without a parallel-axis share of the offset mass centre. flexlink's
+    columns are about the tension centre and the mass centre, so the
+    parallel-axis shares come off: ``EI_z = edge_stff − EA e_t²``, ``rhoI_z =
+    edge_iner − ρA e_g²``, ``rhoJ = flp_iner + edge_iner − ρA e_g²``. Both
+    offsets lie along the twisted chord (BModes' ``cos θ``, ``sin θ`` factors).
+    """
+    twist = -np.radians(sp["str_tw"])
+    rhoA = sp["mass_den"] * m["sec_mass_mult"]
+    EA = sp["axial_stff"] * m["axial_stff_mult"]
+    flp = sp["flp_iner"] * m["flp_iner_mult"]
+    edge = sp["edge_iner"] * m["lag_iner_mult"]
+    e_g = -sp["cg_offst"] * m["cg_offst_mult"]
+    e_t = -(sp["tc_offst"] * m["tc_offst_mult"] - sp["sc_offst"] * m["sc_offst_mult"])
+    EI_z = sp["edge_stff"] * m["edge_stff_mult"] - EA * e_t**2
+    rhoI_z = edge - rhoA * e_g**2
+    for name, values, what in (
+        ("edge_stff", EI_z, "EA·(tc_offst − sc_offst)²"),
+        ("edge_iner", rhoI_z, "mass_den·cg_offst²"),
+    ):
+        bad = np.flatnonzero(values < 0)
+        if bad.size:
+            k = int(bad[0])
+            raise ValueError(
+                f"{sec_path}: section {k + 1} (sec_loc {sp['sec_loc'][k]:g}): {name} is "
+                f"smaller than {what}, the share of its offset; BModes takes {name} about the "
+                "reference axis, so it must be at least that share"
+            )
+    return BladeTable(
+        station=sp["sec_loc"] * span,
+        rhoA=rhoA,
+        EI_y=sp["flp_stff"] * m["flp_stff_mult"],
+        EI_z=EI_z,
+        EA=EA,
+        rhoI_y=flp,
+        rhoI_z=rhoI_z,
+        GJ=sp["tor_stff"] * m["tor_stff_mult"],
+        rhoJ=flp + rhoI_z,
+        twist=twist,
+        cm_y=e_g * np.cos(twist),
+        cm_z=e_g * np.sin(twist),
+        tc_y=e_t * np.cos(twist),
+        tc_z=e_t * np.sin(twist),
+        source=source,
+    )
+
+
 def read_bmodes_study(path) -> StudySpec:
     """A :class:`StudySpec` of a BModes blade deck (cantilevered, ``beam_type = 1``)."""
     deck = read_bmi(path)
@@ -238,21 +303,7 @@ def read_bmodes_study(path) -> StudySpec:
     if el[0] != 0.0 or not math.isclose(el[-1], 1.0) or np.any(np.diff(el) <= 0):
         raise ValueError(f"{path}: el_loc must rise strictly from 0 to 1")
     m = {k: deck[k] for k in SCALING}
-    table = BladeTable(
-        station=loc * span,
-        rhoA=sp["mass_den"] * m["sec_mass_mult"],
-        EI_y=sp["flp_stff"] * m["flp_stff_mult"],
-        EI_z=sp["edge_stff"] * m["edge_stff_mult"],
-        EA=sp["axial_stff"] * m["axial_stff_mult"],
-        rhoI_y=0.0,
-        rhoI_z=0.0,
-        GJ=sp["tor_stff"] * m["tor_stff_mult"],
-        rhoJ=sp["flp_iner"] * m["flp_iner_mult"] + sp["edge_iner"] * m["lag_iner_mult"],
-        twist=-np.radians(sp["str_tw"]),
-        cm_y=-sp["cg_offst"] * m["cg_offst_mult"],
-        tc_y=-(sp["tc_offst"] * m["tc_offst_mult"] - sp["sc_offst"] * m["sc_offst_mult"]),
-        source=str(path),
-    )
+    table = _section_table(sp, m, span, source=str(path), sec_path=sec_path)
     tip = None
     if deck["tip_mass"] < 0:
         raise ValueError(f"{path}: tip_mass must be >= 0, got {deck['tip_mass']!r}")
@@ -266,7 +317,10 @@ def read_bmodes_study(path) -> StudySpec:
     if deck["tip_mass"] > 0 or np.any(J):
         try:
             tip = TipBody(
-                deck["tip_mass"], offset=(deck["cm_axial"], -deck["cm_loc"], 0.0), inertia=J
+                deck["tip_mass"],
+                offset=(deck["cm_axial"], -deck["cm_loc"], 0.0),
+                inertia=J,
+                physical=False,
             )
         except ValueError as err:
             raise ValueError(f"{path}: tip mass: {err}") from None

@@ -230,6 +230,7 @@ class Response:
                 "mass": beam.tip_body.mass,
                 "offset": beam.tip_body.offset.tolist(),
                 "inertia": beam.tip_body.inertia.tolist(),
+                "physical": beam.tip_body.physical,
             },
             "motion_induced_stiffness": self.model.motion_induced_stiffness,
             "status": self.status,
