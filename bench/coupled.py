@@ -36,17 +36,19 @@ def main() -> None:
     fl.simulate_robot(robot, t_end=0.02, dt=dt, torques=tau)  # warm the caches
     from flexlink.engine import coupled
 
-    counts = []
+    counts, jacobians = [], []
     solve = coupled._Stepper.solve
 
     def counting(self, *args, **kwargs):
         out = solve(self, *args, **kwargs)
         counts.append(self.iterations)
+        jacobians.append(self.jacobians)
         return out
 
     wall = math.inf
     for _ in range(3):
         counts.clear()
+        jacobians.clear()
         coupled._Stepper.solve = counting
         try:
             t0 = time.perf_counter()
@@ -63,8 +65,10 @@ def main() -> None:
         wall_1 = min(wall_1, time.perf_counter() - t0)
     print("planar two-link arm, 10-element flexible forearm, dt = 1 ms, 1 s")
     print(f"  two-way coupled, torque-driven  {steps / wall:10,.0f} steps/s  (target >= 5,000; "
-          f"{np.mean(counts[1:]):.2f} residuals and one Jacobian per step)")  # fmt: skip
-    print(f"  one-way, prescribed motion      {steps / wall_1:10,.0f} steps/s")
+          f"{np.mean(counts[1:]):.2f} residuals and {jacobians[-1] / len(jacobians):.2f} "
+          "Jacobians per step)")  # fmt: skip
+    print(f"  one-way, prescribed motion      {steps / wall_1:10,.0f} steps/s  "
+          f"(coupled / one-way = {wall_1 / wall:.2f})")  # fmt: skip
     try:
         import exudyn
 

@@ -292,3 +292,37 @@ def test_careless_torque_driven_inputs_are_named():
 
     with pytest.raises(ValueError, match="no flexible link 'wing'"):
         fl.simulate_robot(robot, t_end=0.05, dt=1e-2, torques=asks)
+
+
+def test_the_jacobian_held_across_steps_gives_the_fresh_jacobians_answer(monkeypatch):
+    # Oracle: the same run rebuilding the Jacobian at every step (THETA_REBUILD < 0, the
+    # solver before it kept one). Either way each step's equations are solved to the
+    # Newton tolerance (1e-9 of the accelerations' scale), so the answers agree to it,
+    # amplified along the run by the stiff beam modes: 3e-7 measured in q over 500
+    # steps with a torque jump. 1e-6 is 3e-4 of the time discretization error at this
+    # dt (3.5e-3, against dt/2), so the two are the same solution.
+    from flexlink.engine import coupled
+
+    robot = fl.robots.load("planar_two_link")
+
+    def tau(t):
+        return np.array([0.6 * np.sin(2.0 * t) + (3.0 if t > 0.25 else 0.0), 0.15 * np.cos(3 * t)])
+
+    counts = {}
+    solve = coupled._Stepper.solve
+
+    def spy(self, *args, **kwargs):
+        out = solve(self, *args, **kwargs)
+        counts["jacobians"] = self.jacobians
+        return out
+
+    monkeypatch.setattr(coupled._Stepper, "solve", spy)
+    held = fl.simulate_robot(robot, t_end=0.5, dt=1e-3, torques=tau)
+    n_held = counts["jacobians"]
+    monkeypatch.setattr(coupled, "THETA_REBUILD", -1.0)
+    fresh = fl.simulate_robot(robot, t_end=0.5, dt=1e-3, torques=tau)
+    assert counts["jacobians"] == 501  # every step and the initial solve
+    assert n_held < 0.3 * 501  # measured 0.12 per step on the bench's arm
+    np.testing.assert_allclose(held.q, fresh.q, rtol=0, atol=1e-6 * np.abs(fresh.q).max())
+    d_h, d_f = held.responses["forearm"].d, fresh.responses["forearm"].d
+    np.testing.assert_allclose(d_h, d_f, rtol=0, atol=1e-6 * np.abs(d_f).max())

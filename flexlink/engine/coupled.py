@@ -22,9 +22,11 @@ included) and velocity ``v``, and every flexible link's deformation ``d``.
   banded solves and one small dense solve per iteration; never one dense
   matrix). The Jacobian is the residual's true derivative (Pinocchio's kinematic
   and RNEA derivatives for the robot's side, the motion scalars' dependence on
-  ``q``, ``v``, ``v̇`` and gravity's turn for the beams'), built once per step;
-  the iterations stop on the Hairer–Wanner estimate of the error left, two
-  residuals per step in practice (``docs/theory.md``, "Two-way coupling").
+  ``q``, ``v``, ``v̇`` and gravity's turn for the beams'), kept from step to
+  step while the iterations contract fast (simplified Newton) and rebuilt when
+  they slow; the iterations stop on the Hairer–Wanner estimate of the error
+  left, two residuals per step in practice (``docs/theory.md``, "Two-way
+  coupling").
 
 Joints may be free (driven by torques) or prescribed (following a joint
 trajectory); a prescribed joint's torque is an output.
@@ -215,6 +217,8 @@ class _Stepper:
         self.upper = np.triu(np.ones((model.nv, model.nv), dtype=bool))
         self.FF = np.ix_(free_idx, free_idx)
         self.key = None  # the (cd, cv) of self.mix
+        self.jac_key = None  # the (cd, cv) of the Jacobian held, None before the first
+        self.stale = True  # rebuild the Jacobian at the next step's first iterate
         self.iterations = self.jacobians = 0
 
     # -- the residual
@@ -373,9 +377,17 @@ class _Stepper:
                 blocks.append((JW, lu, piv, SiB[:, F], dkin[:, F]))
         self.A = A = A0 + schur  # the robot's effective Jacobian, the beams eliminated
         if self.nF:
-            self.AFF_lu, self.AFF_piv, info = _dgetrf(A if all_free else A[self.FF])
+            AFF = A if all_free else A[self.FF]
+            self.AFF_lu, self.AFF_piv, info = _dgetrf(AFF)
             if info != 0:
                 raise SimulationError("the coupled Jacobian of the free joints is singular", None)
+            # a few joints: the inverse itself (one small product per iteration in
+            # place of a LAPACK call); it only steers the iterations, which stop on
+            # the residual's own updates
+            if self.nF <= SMALL_INVERSE:
+                self.AFF_inv = _dgetrs(self.AFF_lu, self.AFF_piv, np.eye(self.nF))[0]
+            else:
+                self.AFF_inv = None
         self.A0F = None if all_free else A0[:, F]  # ∂τ_need/∂v̇_F at fixed d̈
         self.blocks = blocks
         self.jacobians += 1
@@ -387,19 +399,43 @@ class _Stepper:
         ``(d, ḋ) = base + (cd, cv) d̈`` per link, ``base = [D0; DD0]`` (``cd = cv = 0``: the
         state is fixed).
 
-        The Jacobian is built at the first iterate: the contraction is then
-        quadratic, and the iterations stop when the error left, estimated from
-        the contraction ``θ`` of the last two updates as ``θ/(1 − θ) |Δ|``
-        (Hairer and Wanner, IV.8), or the update itself, is within ``tol`` of the
-        accelerations' scale; two residuals per step in practice. Returns
+        The iterations stop when the error left, estimated from the contraction
+        ``θ`` of the last two updates as ``θ/(1 − θ) |Δ|`` (Hairer and Wanner,
+        IV.8), or the update itself, is within ``tol`` of the accelerations'
+        scale: the answer is the residual's root to ``tol`` whatever Jacobian
+        drives the iterations. The Jacobian is kept from step to step (simplified
+        Newton, as stiff integrators do, Hairer and Wanner IV.8) when every joint
+        is free, and rebuilt at a step's first iterate when the last step contracted
+        slower than
+        ``THETA_REBUILD``, when ``(cd, cv)`` change, or when a step does not
+        converge with the Jacobian held (the step is then retried with a fresh
+        one before it fails); two residuals per step in practice. Returns
         ``(v̇, d̈, q, v, d, ḋ, τ, kins)``; the torques and kinematics at the
         converged state are the last evaluated ones carried through the last
         (tolerance-sized) update to first order.
         """
+        self.iterations = 0
+        start = vdot, ddds
+        rebuild = self.stale or self.jac_key != (cd, cv)
+        out = self._iterate(q_n, U0, V0, cd, cv, base, start, tau, imposed, rebuild)
+        if out is None and not rebuild:  # the Jacobian held was too old: once more, fresh
+            out = self._iterate(q_n, U0, V0, cd, cv, base, start, tau, imposed, True)
+        if out is None:
+            if step:
+                raise SimulationError(
+                    f"the coupled Newton iterations did not converge at t = {t_new:g} s "
+                    f"(|Δv̇| = {self.last_size:.3g}); take a smaller dt",
+                    None,
+                )
+            out = self.last_iterate
+        return out
+
+    def _iterate(self, q_n, U0, V0, cd, cv, base, start, tau, imposed, rebuild):
+        """The Newton iterations of :meth:`solve` from ``start = (v̇, d̈)``; ``None``
+        when they do not converge (the last iterate then in ``last_iterate``)."""
         pin, model = self.pin, self.model
         links, free, nF, tol, all_free = self.links, self.free, self.nF, self.tol, self.all_free
-        vdot = vdot.copy()
-        ddds = dict(ddds)
+        vdot, ddds = start[0].copy(), dict(start[1])
         last_ratio = math.inf
         size, dvF = 0.0, None
 
@@ -418,12 +454,14 @@ class _Stepper:
 
         converged = False
         evaluations = 0
+        theta = 0.0
         while evaluations < self.max_it:
             q, v, ds, dds = state(vdot, ddds)
-            first = evaluations == 0
-            tau_need, kins, R_bs, pre = self.residual(q, v, vdot, ds, dds, ddds, first, cd, cv)
-            if first:
+            derive = rebuild and evaluations == 0
+            tau_need, kins, R_bs, pre = self.residual(q, v, vdot, ds, dds, ddds, derive, cd, cv)
+            if derive:
                 self.jacobian(ds, dds, pre, cd, cv)
+                self.jac_key = (cd, cv)
             evaluations += 1
             rhs = tau - tau_need  # −R_r
             SiRs = []
@@ -434,11 +472,12 @@ class _Stepper:
                 rhs -= JW @ SiR[L.node1]
             scale = max(max(map(abs, vdot.tolist())), 1.0)
             if nF:
+                r = rhs if all_free else rhs[free]
+                inv = self.AFF_inv
+                dvF = inv @ r if inv is not None else _dgetrs(self.AFF_lu, self.AFF_piv, r)[0]
                 if all_free:
-                    dvF = _dgetrs(self.AFF_lu, self.AFF_piv, rhs)[0]
                     vdot += dvF
                 else:
-                    dvF = _dgetrs(self.AFF_lu, self.AFF_piv, rhs[free])[0]
                     vdot[free] += dvF
                 size = max(map(abs, dvF.tolist()))
             ratio = size / (tol * scale)
@@ -461,13 +500,11 @@ class _Stepper:
                     converged = True
                     break
             last_ratio = ratio
-        if not converged and step:
-            raise SimulationError(
-                f"the coupled Newton iterations did not converge at t = {t_new:g} s "
-                f"(|Δv̇| = {size:.3g}); take a smaller dt",
-                None,
-            )
-        self.iterations = evaluations
+        self.iterations += evaluations
+        # keep the Jacobian while the iterations contract fast, with every joint free:
+        # a prescribed joint's torque is carried through the last update by the
+        # Jacobian's blocks (below), which must then be the step's own
+        self.stale = not all_free or not converged or theta > THETA_REBUILD or evaluations > 2
         q, v, ds, dds = state(vdot, ddds)
         # the torques and kinematics at the converged state: the last evaluated ones
         # carried through the last update (linear in d̈; in v̇ to first order)
@@ -482,7 +519,11 @@ class _Stepper:
         if nF:
             for k in range(len(links)):
                 kins[k] += self.blocks[k][4] @ dvF
-        return vdot, ddds, q, v, ds, dds, tau_full, kins
+        out = vdot, ddds, q, v, ds, dds, tau_full, kins
+        if not converged:
+            self.last_size, self.last_iterate = size, out
+            return None
+        return out
 
 
 def _kinds_of_torque(torques, nv: int):
@@ -561,6 +602,13 @@ def _alpha_coefficients(rho_inf: float):
 
 #: Most steps one coupled run may take (its outputs are kept in memory).
 MAX_STEPS = 10**7
+#: Contraction of the Newton iterations above which the next step rebuilds its
+#: Jacobian (the simplified Newton of stiff integrators keeps it while the
+#: iterations contract faster than this; Hairer and Wanner, IV.8).
+THETA_REBUILD = 0.1
+#: Free joints up to which the Newton step uses the explicit inverse of their
+#: (small, dense) effective Jacobian.
+SMALL_INVERSE = 8
 
 
 def simulate_coupled(
@@ -705,7 +753,9 @@ def simulate_coupled(
         with single_thread(), np.errstate(over="ignore", invalid="ignore"):
             for k in range(1, n_steps + 1):
                 t_new = t_end if k == n_steps else k * h
-                hk = t_new - t
+                # the step is h but the last (t_new − t carries round-off that would
+                # change the coefficients, and with them the Jacobian held, each step)
+                hk = h if k < n_steps else t_new - t
                 try:
                     tau = torque_at(t_new, q, v, ds, dds)  # zero-order hold of the controller
                 except ValueError:
