@@ -96,6 +96,7 @@ _ENGINE = {
     "FlexibleRobot": ("flexlink.engine.robot", "FlexibleRobot"),
     "FlexibleLink": ("flexlink.engine.robot", "FlexibleLink"),
     "simulate_robot": ("flexlink.engine.simulate", "simulate_robot"),
+    "CoupledIntegrator": ("flexlink.engine.coupled", "CoupledIntegrator"),
     "RobotResult": ("flexlink.engine.simulate", "RobotResult"),
     "joint_torques": ("flexlink.engine.torques", "joint_torques"),
     "PinocchioMotion": ("flexlink.engine.motion", "PinocchioMotion"),

@@ -326,3 +326,49 @@ def test_the_jacobian_held_across_steps_gives_the_fresh_jacobians_answer(monkeyp
     np.testing.assert_allclose(held.q, fresh.q, rtol=0, atol=1e-6 * np.abs(fresh.q).max())
     d_h, d_f = held.responses["forearm"].d, fresh.responses["forearm"].d
     np.testing.assert_allclose(d_h, d_f, rtol=0, atol=1e-6 * np.abs(d_f).max())
+
+
+def _pd(t, state):
+    return np.array([2.0 * (0.8 - state.q[0]) - 0.5 * state.v[0], -0.6 * state.v[1]])
+
+
+def test_the_step_wise_integrator_equals_simulate_robot_bit_for_bit():
+    # Oracle: simulate_robot with the same controller (it steps a CoupledIntegrator, but
+    # the step-wise run below drives it from outside: its own state, its own torques)
+    robot = fl.robots.load("planar_two_link")
+    ref = fl.simulate_robot(robot, t_end=0.2, dt=1e-3, torques=_pd)
+    integ = fl.CoupledIntegrator(robot, 1e-3, torques=np.array([1.6, 0.0]))  # _pd at rest
+    while integ.n_steps < 200:
+        integ.step(_pd(integ.t + 1e-3, integ.state))
+    res = integ.result()
+    assert integ.t == pytest.approx(0.2, abs=1e-15) and res.status == "completed"
+    np.testing.assert_array_equal(res.q, ref.q)
+    np.testing.assert_array_equal(res.torques, ref.torques)
+    np.testing.assert_array_equal(res.responses["forearm"].d, ref.responses["forearm"].d)
+    # the same with the controller as the integrator's source, and advance()
+    src = fl.CoupledIntegrator(robot, 1e-3, torques=_pd).advance(0.2).result()
+    np.testing.assert_array_equal(src.q, ref.q)
+
+
+def test_the_step_wise_integrator_lands_on_times_and_names_its_errors():
+    robot = fl.robots.load("planar_two_link")
+    integ = fl.CoupledIntegrator(robot, 1e-3, torques=np.zeros(2), output_every=10)
+    integ.advance(0.0125)  # 12 steps of 1 ms and one of 0.5 ms
+    assert integ.t == 0.0125 and integ.n_steps == 13
+    res = integ.result()
+    np.testing.assert_allclose(res.t, [0.0, 0.01, 0.0125], rtol=0, atol=1e-15)
+    bare = fl.CoupledIntegrator(robot, 1e-3)
+    with pytest.raises(ValueError, match=r"step\(\) needs the step's torques"):
+        bare.step()
+    t0, q0 = bare.t, bare.q.copy()
+    with pytest.raises(ValueError, match=r"must be 2 finite numbers .* got shape \(3,\)"):
+        bare.step(np.zeros(3))  # wrong length: named, the state untouched
+    with pytest.raises(ValueError, match="finite"):
+        bare.step(np.array([np.nan, 0.0]))
+    assert bare.t == t0 and np.array_equal(bare.q, q0) and bare.status == "running"
+    bare.step(np.zeros(2))
+    assert bare.n_steps == 1
+    with pytest.raises(ValueError, match="dt"):
+        fl.CoupledIntegrator(robot, 0.0)
+    with pytest.raises(ValueError, match="FlexibleRobot"):
+        fl.CoupledIntegrator("arm", 1e-3)

@@ -611,6 +611,402 @@ THETA_REBUILD = 0.1
 SMALL_INVERSE = 8
 
 
+def coupled_initial(initial, robot):
+    """``(q0_v0 or None, links_initial)`` of a torque-driven run's ``initial``.
+
+    ``initial`` is ``None``, ``"static"`` or ``"rest"`` (the links' start), a pair
+    ``(q0, v0)``, or a dict with keys ``q``, ``v``, ``links``.
+    """
+    links_initial, robot_initial = "static", None
+    if isinstance(initial, str):
+        links_initial = initial
+    elif isinstance(initial, dict):
+        unknown = set(initial) - {"q", "v", "links"}
+        if unknown:
+            raise ValueError(f"initial has unknown keys {sorted(unknown)}; use q, v, links")
+        if "q" in initial or "v" in initial:
+            q0 = initial.get("q", pinocchio().neutral(robot.model))
+            v0 = initial.get("v", np.zeros(robot.model.nv))
+            for key, x in (("q", q0), ("v", v0)):
+                try:
+                    ok = np.all(np.isfinite(np.asarray(x, dtype=float)))
+                except (TypeError, ValueError):
+                    ok = False
+                if not ok:
+                    raise ValueError(f"initial['{key}'] must be finite numbers, got {x!r}")
+            robot_initial = (q0, v0)
+        links_initial = initial.get("links", "static")
+    elif initial is not None:
+        robot_initial = initial
+    if links_initial not in ("static", "rest"):
+        raise ValueError(
+            f"initial must be 'static', 'rest', (q0, v0) or a dict with q, v, links; got "
+            f"{initial!r}"
+        )
+    return robot_initial, links_initial
+
+
+class CoupledIntegrator:
+    """Step-wise two-way coupled run of a robot with flexible links.
+
+    The stepping of ``simulate_robot(robot, torques=...)``, one step at a time,
+    so that a controller of any form runs in the loop (as
+    :class:`flexlink.Integrator` is for one beam): :meth:`step` takes the joint
+    torques of the step (held over it), :attr:`state` is what a controller sees,
+    :meth:`result` the run so far. A run step by step equals ``simulate_robot``
+    with the same torques bit for bit.
+
+    Parameters
+    ----------
+    robot : FlexibleRobot
+    dt : float
+        Time step, s.
+    torques : array (nv,), callable ``tau(t)`` or controller ``tau(t, state)``, optional
+        The torque source :meth:`step` uses when called without torques; it
+        also gives the torque at t = 0 for the initial accelerations (zero
+        without it).
+    trajectory : JointTrajectory, optional
+        The motion of the prescribed joints (every joint not in ``free``).
+    free : sequence of str, optional
+        The joints driven by torques (default: all, or none with a trajectory).
+    initial : "static", "rest", (q0, v0) or dict with q, v, links
+        As for ``simulate_robot``'s torque-driven run.
+    rho_inf : float
+        Spectral radius of the generalised-α (1: average acceleration).
+    output_every : int
+        Record every this many steps (and the last step of :meth:`advance`).
+    tol, max_iterations
+        Newton tolerance (relative to the accelerations' scale) and iteration cap.
+
+    Attributes
+    ----------
+    t : float
+        Time of the current state, s.
+    q, v, a : ndarray
+        The robot's configuration, velocity and acceleration at ``t``.
+    d, d_dot, d_ddot : dict name -> ndarray
+        Each flexible link's deformation, rate and acceleration at ``t``.
+    tau : ndarray (nv,)
+        The torques of the last step: applied (free joints), needed (prescribed).
+    n_steps : int
+    status : {"running", "failed"}
+    """
+
+    def __init__(
+        self,
+        robot,
+        dt: float,
+        *,
+        torques=None,
+        trajectory=None,
+        free=None,
+        initial=None,
+        rho_inf: float = 1.0,
+        output_every: int = 1,
+        tol: float = 1e-9,
+        max_iterations: int = 12,
+    ) -> None:
+        from .motion import PinocchioMotion
+        from .robot import FlexibleRobot
+        from .simulate import _frozen_downstream, _with_tip_body
+
+        if not isinstance(robot, FlexibleRobot):
+            raise ValueError(f"robot must be a flexlink FlexibleRobot, got {type(robot).__name__}")
+        if not robot.links:
+            raise ValueError(
+                f"robot {robot.name!r} has no flexible links: nothing for flexlink to run"
+            )
+        pin = self._pin = pinocchio()
+        self.robot = robot
+        model = self._model = robot.model
+        nq, nv = model.nq, model.nv
+        self.dt = _checks.positive("dt", dt)
+        if isinstance(free, str):
+            free = [free]
+        if not (isinstance(output_every, int | np.integer) and output_every >= 1):
+            raise ValueError(f"output_every must be a positive integer, got {output_every!r}")
+        self.output_every = int(output_every)
+        self._kind, self._tau_src = (
+            (None, None) if torques is None else _kinds_of_torque(torques, nv)
+        )
+        robot_initial, links_initial = coupled_initial(initial, robot)
+        # free and prescribed velocity indices
+        names = list(model.names)
+        if free is None:
+            free_idx = list(range(nv)) if trajectory is None else []
+        else:
+            free_idx = []
+            for jn in free:
+                if jn not in names or names.index(jn) == 0:
+                    raise ValueError(
+                        f"free names a joint {jn!r} that the model {model.name!r} does not "
+                        f"have; its joints are {names[1:]}"
+                    )
+                j = model.joints[names.index(jn)]
+                free_idx += list(range(j.idx_v, j.idx_v + j.nv))
+        free_idx = np.array(sorted(free_idx), dtype=int)
+        pres_idx = np.array([k for k in range(nv) if k not in set(free_idx.tolist())], dtype=int)
+        if pres_idx.size and trajectory is None:
+            raise ValueError("prescribed joints need a trajectory (give trajectory=, or free=None)")
+        self._trajectory, self._pres_idx = trajectory, pres_idx
+        # initial robot state
+        if trajectory is not None:
+            q0, v0, a0_traj = (np.asarray(x, dtype=float) for x in trajectory.evaluate(0.0))
+        else:
+            q0, v0, a0_traj = np.asarray(pin.neutral(model)), np.zeros(nv), np.zeros(nv)
+        if robot_initial is not None:
+            try:
+                q0, v0 = (np.asarray(x, dtype=float) for x in robot_initial)
+            except (TypeError, ValueError):
+                raise ValueError(
+                    "initial must be a pair (q0, v0) of the robot's configuration"
+                ) from None
+            if q0.shape != (nq,) or v0.shape != (nv,):
+                raise ValueError(
+                    f"initial (q0, v0) must have shapes ({nq},), ({nv},); got {q0.shape}, "
+                    f"{v0.shape}"
+                )
+            if not (np.all(np.isfinite(q0)) and np.all(np.isfinite(v0))):
+                raise ValueError(
+                    f"initial q0 and v0 must be finite, got {q0.tolist()}, {v0.tolist()}"
+                )
+        # the links: motions evaluated at (q, v, v̇) by state_at
+        links = []
+        for lk in robot.links:
+            body, frozen = _frozen_downstream(robot, lk, q0)
+            bm = _with_tip_body(lk, body) if frozen else lk.model
+            motion = PinocchioMotion(model, lk.frame, lambda t: (q0, v0, np.zeros(nv)),
+                                     root_placement=lk.root_placement)  # fmt: skip
+            links.append(_Link(robot, lk, bm, motion))
+        self._links = links
+        self.rho_inf = rho_inf
+        self._am, self._af, self._gam, self._beta = _alpha_coefficients(rho_inf)
+        self._ca = (1.0 - self._af) / (1.0 - self._am)  # ∂a_{n+1}/∂(acceleration_{n+1})
+        self._stepper = _Stepper(robot, links, free_idx, pres_idx, tol, max_iterations)
+        self._h_coef = None
+        # initial beam states and accelerations: consistent with the robot at t = 0
+        ds = {L.name: np.zeros(L.n) for L in links}
+        dds = {L.name: np.zeros(L.n) for L in links}
+        ddds = {L.name: np.zeros(L.n) for L in links}
+        if links_initial == "static":
+            from ..motion import state_from_kinematics
+
+            for L in links:
+                kin = L.motion.state_at(q0, v0, a0_traj)
+                ds[L.name] = L.model.static(state_from_kinematics(kin))
+        self.t, self.n_steps, self.status, self._on_grid = 0.0, 0, "running", True
+        self.q, self.v, self.d, self.d_dot = q0.copy(), v0.copy(), ds, dds
+        if self._kind is None:
+            tau = np.zeros(nv)
+        else:
+            try:
+                tau = self._source_torque(0.0)
+            except ValueError:
+                raise
+            except Exception as exc:
+                raise ValueError(
+                    f"the torques callable raised at t = 0 s: {type(exc).__name__}: {exc}"
+                ) from exc
+        # the initial accelerations: one coupled solve with the state fixed (cd = cv = 0)
+        with single_thread():
+            vdot, ddds, q, v, ds, dds, tau_full, kins = self._stepper.solve(
+                self.q, None, self.v, 0.0, 0.0,
+                {nm: np.array([ds[nm], dds[nm]]) for nm in ds},
+                a0_traj.copy(), ddds, tau, None, 0.0, False,
+            )  # fmt: skip
+        self.q, self.v, self.a, self.d, self.d_dot, self.d_ddot = q, v, vdot, ds, dds, ddds
+        self.tau = tau_full
+        self._a_r = vdot.copy()
+        self._a_b = {k: x.copy() for k, x in ddds.items()}
+        self._out = {"t": [], "q": [], "v": [], "a": [], "tau": []}
+        self._out_d = {L.name: [] for L in links}
+        self._out_kin = {L.name: [] for L in links}
+        self._record(kins)
+
+    # -------------------------------------------------------------- state
+    @property
+    def state(self) -> RobotState:
+        """What a controller sees now: time, joints, each link's deformation and rate."""
+        return RobotState(self.t, self.q.copy(), self.v.copy(), dict(self.d), dict(self.d_dot),
+                          {lk.name: lk.model for lk in self._links})  # fmt: skip
+
+    def _source_torque(self, t: float) -> np.ndarray:
+        kind, src, nv = self._kind, self._tau_src, self._model.nv
+        if kind == "array":
+            tau = src
+        elif kind == "time":
+            tau = src(t)
+        else:
+            state = RobotState(t, self.q.copy(), self.v.copy(), dict(self.d), dict(self.d_dot),
+                               {lk.name: lk.model for lk in self._links})  # fmt: skip
+            tau = src(t, state)
+        return _torque_vector(tau, nv, f"torques at t = {t:g} s")
+
+    def _record(self, kins) -> None:
+        out = self._out
+        out["t"].append(self.t)
+        out["q"].append(self.q)
+        out["v"].append(self.v)
+        out["a"].append(self.a)
+        out["tau"].append(self.tau)
+        for j, L in enumerate(self._links):
+            nm = L.name
+            self._out_d[nm].append([self.d[nm], self.d_dot[nm], self.d_ddot[nm]])
+            self._out_kin[nm].append(kins[j])
+
+    # -------------------------------------------------------------- stepping
+    def step(self, torques=None, *, dt: float | None = None):
+        """Advance one step under ``torques`` (nv,), held over the step.
+
+        Without ``torques`` the source given at construction gives them (a
+        controller sees the state at the step's start). ``dt`` shortens (or
+        changes) this step. Raises :class:`~flexlink.SimulationError` when the
+        Newton iterations fail (the state stays at the step's start, the run so
+        far in :meth:`result`); a bad torque vector raises ``ValueError`` and
+        leaves the integrator as it was.
+        """
+        with single_thread(), np.errstate(over="ignore", invalid="ignore"):
+            return self._step(torques, dt, None)
+
+    def _step(self, torques, dt, _t_new):
+        """:meth:`step` inside the caller's single-thread and errstate blocks."""
+        if self.status != "running":
+            raise ValueError(
+                f"the integrator {self.status} at t = {self.t:g} s; result() holds the run so far"
+            )
+        grid = (self.n_steps + 1) * self.dt
+        if _t_new is not None:
+            t_new = _t_new
+        elif dt is not None:
+            t_new = self.t + _checks.positive("dt", dt)
+        else:
+            t_new = grid if self._on_grid else self.t + self.dt
+        # on the grid the step is dt itself (t_new − t carries round-off that would
+        # change the coefficients, and with them the Jacobian held, at each step)
+        on_grid = self._on_grid and t_new == grid
+        h = self.dt if on_grid else t_new - self.t
+        if torques is None:
+            if self._kind is None:
+                raise ValueError(
+                    "step() needs the step's torques: give step(torques) or torques= when "
+                    "building the integrator"
+                )
+            try:
+                tau = self._source_torque(t_new)  # zero-order hold of the controller
+            except ValueError:
+                raise
+            except Exception as exc:
+                raise SimulationError(
+                    f"the controller raised at t = {t_new:g} s: {type(exc).__name__}: {exc}",
+                    None,
+                ) from exc
+        else:
+            tau = _torque_vector(torques, self._model.nv, f"torques at t = {t_new:g} s")
+        try:
+            kins = self._advance(tau, h, t_new)
+        except SimulationError:
+            self.status = "failed"
+            raise
+        self._on_grid = on_grid
+        self.n_steps += 1
+        if self.n_steps % self.output_every == 0:
+            self._record(kins)
+        else:
+            self._last_kins = kins
+        return self
+
+    def _advance(self, tau, hk, t_new):
+        links, am, af, gam, beta, ca = (self._links, self._am, self._af, self._gam, self._beta,
+                                        self._ca)  # fmt: skip
+        # Arnold–Brüls: a = ca x + a_c for the new accelerations x, and the positions
+        # and rates affine in x (U0, V0, [D0; DD0] with slopes cd, cv)
+        if hk != self._h_coef:
+            self._h_coef, self._coef = hk, _step_coefficients(hk, am, af, gam, beta)
+            self._cd, self._cv = hk * hk * beta * ca, hk * gam * ca
+        coef, cd, cv = self._coef, self._cd, self._cv
+        q, v, vdot, ds, dds, ddds = self.q, self.v, self.a, self.d, self.d_dot, self.d_ddot
+        U0, V0, a_c = coef @ np.array([v, vdot, self._a_r])
+        base, ab_c = {}, {}  # per link [D0; DD0] (2, n) and its a_c
+        for L in links:
+            nm = L.name
+            x = coef @ np.array([dds[nm], ddds[nm], self._a_b[nm]])
+            x[0] += ds[nm]
+            base[nm], ab_c[nm] = x[:2], x[2]
+        guess, imposed = vdot, None
+        pres_idx = self._pres_idx
+        if pres_idx.size:  # prescribed joints follow the trajectory exactly
+            qt, vt, at = self._trajectory.evaluate(t_new)
+            guess = vdot.copy()
+            guess[pres_idx] = np.asarray(at)[pres_idx]
+            imposed = (np.asarray(qt, dtype=float), np.asarray(vt, dtype=float))
+        vdot, ddds, q, v, ds, dds, tau_full, kins = self._stepper.solve(
+            q, U0, V0, cd, cv, base, guess, ddds, tau, imposed, t_new, True
+        )
+        if not math.isfinite(q.sum() + sum(x.sum() for x in ds.values())):
+            raise SimulationError(f"the solution turned non-finite at t = {t_new:g} s", None)
+        self._a_r = ca * vdot + a_c
+        self._a_b = {nm: ca * ddds[nm] + ab_c[nm] for nm in ab_c}
+        self.t, self.q, self.v, self.a = t_new, q, v, vdot
+        self.d, self.d_dot, self.d_ddot, self.tau = ds, dds, ddds, tau_full
+        return kins
+
+    def advance(self, t: float):
+        """Step with the torque source to time ``t``, the last step shortened to land on it."""
+        t = _checks.finite("t", t)
+        with single_thread(), np.errstate(over="ignore", invalid="ignore"):
+            while self.status == "running" and self.t < t - 1e-9 * self.dt:
+                nxt = (self.n_steps + 1) * self.dt if self._on_grid else self.t + self.dt
+                self._step(None, None, t if nxt >= t - 1e-9 * self.dt else nxt)
+        return self
+
+    # -------------------------------------------------------------- output
+    def result(self, status: str | None = None, message: str = ""):
+        """The run so far as a :class:`~flexlink.engine.simulate.RobotResult`."""
+        from ..analysis.reactions import root_wrench
+        from .simulate import RobotResult
+        from .torques import rigid_model
+
+        pin, model, robot = self._pin, self._model, self.robot
+        out = dict(self._out)
+        out_d = {k: list(x) for k, x in self._out_d.items()}
+        out_kin = {k: list(x) for k, x in self._out_kin.items()}
+        if out["t"][-1] != self.t:  # the last step when output_every skipped it
+            out = {k: list(x) for k, x in out.items()}
+            for key, val in (("t", self.t), ("q", self.q), ("v", self.v), ("a", self.a),
+                             ("tau", self.tau)):  # fmt: skip
+                out[key].append(val)
+            for j, L in enumerate(self._links):
+                nm = L.name
+                out_d[nm].append([self.d[nm], self.d_dot[nm], self.d_ddot[nm]])
+                out_kin[nm].append(self._last_kins[j])
+        status = status or ("failed" if self.status == "failed" else "completed")
+        T = np.array(out["t"])
+        data = model.createData()
+        responses = {}
+        for L in self._links:
+            arr = np.array(out_d[L.name])  # (m, 3, n)
+            placements = np.stack([_placement(model, data, L, qk, pin) for qk in out["q"]])
+            responses[L.name] = Response(
+                model=L.model, t=T, d=arr[:, 0], d_dot=arr[:, 1], d_ddot=arr[:, 2],
+                kinematics=np.array(out_kin[L.name]).reshape(-1, 5, 3), status=status,
+                message=message,
+                info={"motion": {"type": "coupled", "robot": robot.name}, "dt": self.dt,
+                      "t_end": float(T[-1]), "steps": len(T) - 1, "rho_inf": self.rho_inf},
+                placements=placements,
+            )  # fmt: skip
+        Q, V, A = np.array(out["q"]), np.array(out["v"]), np.array(out["a"])
+        wrenches = {}
+        for name, r in responses.items():
+            wrenches[name] = root_wrench(r.model, r.kinematics, r.d, r.d_dot, r.d_ddot).vector
+        rmodel = rigid_model(robot)
+        rdata = rmodel.createData()
+        tau_rigid = np.array([pin.rnea(rmodel, rdata, Q[k], V[k], A[k]) for k in range(len(T))])
+        result = RobotResult(robot, T, Q, V, A, responses, np.array(out["tau"]), tau_rigid,
+                             wrenches, notes=["two-way coupled, torque-driven run"])  # fmt: skip
+        result.status, result.message = status, message
+        return result
+
+
 def simulate_coupled(
     robot,
     t_end: float,
@@ -624,216 +1020,33 @@ def simulate_coupled(
     output_every: int = 1,
     tol: float = 1e-9,
     max_iterations: int = 12,
-    links_initial="static",
 ):
-    """Torque-driven run of a robot with flexible links (see the module docstring).
+    """Torque-driven run of a robot with flexible links (see the module docstring):
+    a :class:`CoupledIntegrator` stepped to ``t_end``.
 
     Returns a :class:`~flexlink.engine.simulate.RobotResult` whose ``torques``
     are the joint torques applied (free joints) and needed (prescribed ones).
     """
-    from .motion import PinocchioMotion
-    from .simulate import RobotResult
-
-    pin = pinocchio()
-    model = robot.model
-    nq, nv = model.nq, model.nv
     h, t_end, n_steps = _checks.step_count(dt, t_end, MAX_STEPS, " for a coupled run")
-    if isinstance(free, str):
-        free = [free]
-    if not (isinstance(output_every, int | np.integer) and output_every >= 1):
-        raise ValueError(f"output_every must be a positive integer, got {output_every!r}")
-    kind, tau_src = _kinds_of_torque(torques, nv)
-    # free and prescribed velocity indices
-    names = list(model.names)
-    if free is None:
-        free_idx = list(range(nv)) if trajectory is None else []
-    else:
-        free_idx = []
-        for jn in free:
-            if jn not in names or names.index(jn) == 0:
-                raise ValueError(
-                    f"free names a joint {jn!r} that the model {model.name!r} does not have; "
-                    f"its joints are {names[1:]}"
-                )
-            j = model.joints[names.index(jn)]
-            free_idx += list(range(j.idx_v, j.idx_v + j.nv))
-    free_idx = np.array(sorted(free_idx), dtype=int)
-    pres_idx = np.array([k for k in range(nv) if k not in set(free_idx.tolist())], dtype=int)
-    if pres_idx.size and trajectory is None:
-        raise ValueError("prescribed joints need a trajectory (give trajectory=, or free=None)")
-    # initial robot state
-    if trajectory is not None:
-        q0, v0, a0_traj = (np.asarray(x, dtype=float) for x in trajectory.evaluate(0.0))
-    else:
-        q0, v0, a0_traj = np.asarray(pin.neutral(model)), np.zeros(nv), np.zeros(nv)
-    if initial is not None:
-        try:
-            q0, v0 = (np.asarray(x, dtype=float) for x in initial)
-        except (TypeError, ValueError):
-            raise ValueError(
-                "initial must be a pair (q0, v0) of the robot's configuration"
-            ) from None
-        if q0.shape != (nq,) or v0.shape != (nv,):
-            raise ValueError(
-                f"initial (q0, v0) must have shapes ({nq},), ({nv},); got {q0.shape}, {v0.shape}"
-            )
-        if not (np.all(np.isfinite(q0)) and np.all(np.isfinite(v0))):
-            raise ValueError(f"initial q0 and v0 must be finite, got {q0.tolist()}, {v0.tolist()}")
-    # the links: motions evaluated at (q, v, v̇) by state_at
-    from .simulate import _frozen_downstream, _with_tip_body
-
-    links = []
-    for lk in robot.links:
-        body, frozen = _frozen_downstream(robot, lk, q0)
-        bm = _with_tip_body(lk, body) if frozen else lk.model
-        motion = PinocchioMotion(model, lk.frame, lambda t: (q0, v0, np.zeros(nv)),
-                                 root_placement=lk.root_placement)  # fmt: skip
-        links.append(_Link(robot, lk, bm, motion))
-    am, af, gam, beta = _alpha_coefficients(rho_inf)
-    ca = (1.0 - af) / (1.0 - am)  # ∂a_{n+1}/∂(acceleration_{n+1})
-    data = model.createData()
-    stepper = _Stepper(robot, links, free_idx, pres_idx, tol, max_iterations)
-
-    def torque_at(t, q, v, ds, dds):
-        if kind == "array":
-            tau = tau_src
-        elif kind == "time":
-            tau = tau_src(t)
-        else:
-            state = RobotState(t, q.copy(), v.copy(), dict(ds), dict(dds),
-                               {lk.name: lk.model for lk in links})  # fmt: skip
-            tau = tau_src(t, state)
-        return _torque_vector(tau, nv, f"torques at t = {t:g} s")
-
-    # initial beam states and accelerations: consistent with the robot at t = 0
-    ds = {L.name: np.zeros(L.n) for L in links}
-    dds = {L.name: np.zeros(L.n) for L in links}
-    ddds = {L.name: np.zeros(L.n) for L in links}
-    if links_initial == "static":
-        from ..motion import state_from_kinematics
-
-        for L in links:
-            kin = L.motion.state_at(q0, v0, a0_traj)
-            ds[L.name] = L.model.static(state_from_kinematics(kin))
-    elif links_initial != "rest":
-        raise ValueError(f"links_initial must be 'static' or 'rest', got {links_initial!r}")
-    q, v = q0.copy(), v0.copy()
-    t = 0.0
-    try:
-        tau = torque_at(0.0, q, v, ds, dds)
-    except ValueError:
-        raise
-    except Exception as exc:
-        raise ValueError(
-            f"the torques callable raised at t = 0 s: {type(exc).__name__}: {exc}"
-        ) from exc
-    # the initial accelerations: one coupled solve with the state fixed (cd = cv = 0)
-    vdot, ddds, q, v, ds, dds, tau_full, kins = stepper.solve(
-        q,
-        None,
-        v,
-        0.0,
-        0.0,
-        {nm: np.array([ds[nm], dds[nm]]) for nm in ds},
-        a0_traj.copy(),
-        ddds,
-        tau,
-        None,
-        0.0,
-        False,
-    )
-    a_r = vdot.copy()
-    a_b = {k: x.copy() for k, x in ddds.items()}
-    out_t, out_q, out_v, out_a, out_tau = [0.0], [q.copy()], [v.copy()], [vdot.copy()], [tau_full]
-    out_d = {L.name: [[ds[L.name].copy(), dds[L.name].copy(), ddds[L.name].copy()]] for L in links}
-    out_kin = {L.name: [kins[k]] for k, L in enumerate(links)}
+    if torques is None:
+        raise ValueError("torques is required for a coupled run")
+    integ = CoupledIntegrator(robot, h, torques=torques, trajectory=trajectory, free=free,
+                              initial=initial, rho_inf=rho_inf, output_every=output_every,
+                              tol=tol, max_iterations=max_iterations)  # fmt: skip
     status, message, error = "completed", "", None
-    h_coef = None
     try:
         with single_thread(), np.errstate(over="ignore", invalid="ignore"):
             for k in range(1, n_steps + 1):
-                t_new = t_end if k == n_steps else k * h
-                # the step is h but the last (t_new − t carries round-off that would
-                # change the coefficients, and with them the Jacobian held, each step)
-                hk = h if k < n_steps else t_new - t
-                try:
-                    tau = torque_at(t_new, q, v, ds, dds)  # zero-order hold of the controller
-                except ValueError:
-                    raise
-                except Exception as exc:
-                    raise SimulationError(
-                        f"the controller raised at t = {t_new:g} s: {type(exc).__name__}: {exc}",
-                        None,
-                    ) from exc
-                # Arnold–Brüls: a = ca x + a_c for the new accelerations x, and the
-                # positions and rates affine in x (U0, V0, [D0; DD0] with slopes cd, cv)
-                if hk != h_coef:
-                    h_coef, coef = hk, _step_coefficients(hk, am, af, gam, beta)
-                    cd, cv = hk * hk * beta * ca, hk * gam * ca
-                U0, V0, a_c = coef @ np.array([v, vdot, a_r])
-                base, ab_c = {}, {}  # per link [D0; DD0] (2, n) and its a_c
-                for L in links:
-                    nm = L.name
-                    x = coef @ np.array([dds[nm], ddds[nm], a_b[nm]])
-                    x[0] += ds[nm]
-                    base[nm], ab_c[nm] = x[:2], x[2]
-                guess, imposed = vdot, None
-                if pres_idx.size:  # prescribed joints follow the trajectory exactly
-                    qt, vt, at = trajectory.evaluate(t_new)
-                    guess = vdot.copy()
-                    guess[pres_idx] = np.asarray(at)[pres_idx]
-                    imposed = (np.asarray(qt, dtype=float), np.asarray(vt, dtype=float))
-                vdot, ddds, q, v, ds, dds, tau_full, kins = stepper.solve(
-                    q, U0, V0, cd, cv, base, guess, ddds, tau, imposed, t_new, True
-                )
-                a_r = ca * vdot + a_c
-                a_b = {nm: ca * ddds[nm] + ab_c[nm] for nm in ab_c}
-                t = t_new
-                if not math.isfinite(q.sum() + sum(x.sum() for x in ds.values())):
-                    raise SimulationError(f"the solution turned non-finite at t = {t:g} s", None)
-                if k % output_every == 0 or k == n_steps:  # (each step's arrays are new)
-                    out_t.append(t)
-                    out_q.append(q)
-                    out_v.append(v)
-                    out_a.append(vdot)
-                    out_tau.append(tau_full)
-                    for j, L in enumerate(links):
-                        out_d[L.name].append([ds[L.name], dds[L.name], ddds[L.name]])
-                        out_kin[L.name].append(kins[j])
+                integ._step(None, None, t_end if k == n_steps else k * h)
     except (SimulationError, ValueError) as exc:
         status, message, error = "failed", str(exc), exc
     except KeyboardInterrupt:
-        status, message = "interrupted", f"interrupted by the user at t = {t:g} s"
+        status, message = "interrupted", f"interrupted by the user at t = {integ.t:g} s"
         warnings.warn(f"coupled run {message}; the result holds what was computed", stacklevel=2)
-    T = np.array(out_t)
-    responses = {}
-    for L in links:
-        arr = np.array(out_d[L.name])  # (m, 3, n)
-        placements = np.stack([_placement(model, data, L, qk, pin) for qk in out_q])
-        responses[L.name] = Response(
-            model=L.model, t=T, d=arr[:, 0], d_dot=arr[:, 1], d_ddot=arr[:, 2],
-            kinematics=np.array(out_kin[L.name]).reshape(-1, 5, 3), status=status, message=message,
-            info={"motion": {"type": "coupled", "robot": robot.name}, "dt": h, "t_end": t_end,
-                  "steps": len(out_t) - 1, "rho_inf": rho_inf},
-            placements=placements,
-        )  # fmt: skip
-    Q, V, A = np.array(out_q), np.array(out_v), np.array(out_a)
-    wrenches = {}
-    from ..analysis.reactions import root_wrench
-
-    for name, r in responses.items():
-        wrenches[name] = root_wrench(r.model, r.kinematics, r.d, r.d_dot, r.d_ddot).vector
-    from .torques import rigid_model
-
-    rmodel = rigid_model(robot)
-    rdata = rmodel.createData()
-    tau_rigid = np.array([pin.rnea(rmodel, rdata, Q[k], V[k], A[k]) for k in range(len(T))])
-    result = RobotResult(robot, T, Q, V, A, responses, np.array(out_tau), tau_rigid, wrenches,
-                         notes=["two-way coupled, torque-driven run"])  # fmt: skip
-    result.status, result.message = status, message
+    result = integ.result(status, message)
     if error is not None:
         raise SimulationError(
-            f"{message}. The result up to t = {T[-1]:g} s is in err.response", result
+            f"{message}. The result up to t = {result.t[-1]:g} s is in err.response", result
         ) from None
     return result
 

@@ -416,27 +416,6 @@ def simulate_robot(
 
         if t_end is None or dt is None:
             raise ValueError("t_end and dt are required (s)")
-        links_initial, coupled_initial = "static", None
-        if isinstance(initial, str):
-            links_initial = initial
-        elif isinstance(initial, dict):
-            unknown = set(initial) - {"q", "v", "links"}
-            if unknown:
-                raise ValueError(f"initial has unknown keys {sorted(unknown)}; use q, v, links")
-            if "q" in initial or "v" in initial:
-                q0 = initial.get("q", pinocchio().neutral(robot.model))
-                v0 = initial.get("v", np.zeros(robot.model.nv))
-                for key, x in (("q", q0), ("v", v0)):
-                    try:
-                        ok = np.all(np.isfinite(np.asarray(x, dtype=float)))
-                    except (TypeError, ValueError):
-                        ok = False
-                    if not ok:
-                        raise ValueError(f"initial['{key}'] must be finite numbers, got {x!r}")
-                coupled_initial = (q0, v0)
-            links_initial = initial.get("links", "static")
-        elif initial is not None:
-            coupled_initial = initial
         supported = {"output_every"}
         unsupported = sorted(set(options) - supported)
         if unsupported:
@@ -444,14 +423,9 @@ def simulate_robot(
                 f"a torque-driven run (torques=) takes output_every but not {unsupported}; "
                 "those options are for trajectory-driven runs"
             )
-        if links_initial not in ("static", "rest"):
-            raise ValueError(
-                f"initial must be 'static', 'rest', (q0, v0) or a dict with q, v, links; got "
-                f"{initial!r}"
-            )
         return simulate_coupled(
             robot, t_end, dt, torques=torques, trajectory=trajectory, free=free,
-            initial=coupled_initial, rho_inf=rho_inf, links_initial=links_initial, **options,
+            initial=initial, rho_inf=rho_inf, **options,
         )  # fmt: skip
     if trajectory is None:
         raise ValueError("trajectory is required: a fl.JointTrajectory of the robot's model")
