@@ -180,6 +180,12 @@ def _study_args(p: argparse.ArgumentParser) -> None:
         "--refine", type=int, default=1, help="split each element of the file's mesh into k (1)"
     )
     p.add_argument(
+        "--keep-sampling",
+        action="store_true",
+        help="with --refine on a BModes deck: keep the deck's element values (BModes' own "
+        "blade) instead of sampling at the refined elements' mid-points",
+    )
+    p.add_argument(
         "--drop-unsupported",
         action="store_true",
         help="leave out torsion/twist/offsets when this flexlink cannot model them",
@@ -209,7 +215,12 @@ def _load(args):
         raise ValueError(f"--refine must be >= 1, got {args.refine}")
     for option in ("json", "csv", "plot", "elastodyn", "out"):
         _output(getattr(args, option, None), f"--{option}")
-    study = load_study(args.file, refine=args.refine, drop_unsupported=args.drop_unsupported)
+    study = load_study(
+        args.file,
+        refine=args.refine,
+        resample=not args.keep_sampling,
+        drop_unsupported=args.drop_unsupported,
+    )
     if study.dropped:
         print(f"note: left out {', '.join(study.dropped)} (--drop-unsupported)", file=sys.stderr)
     return study

@@ -338,3 +338,60 @@ def test_blade_keywords_are_checked():
     b = fl.Beam.from_table([0, 1], EA=1, EI_flap=2, EI_edge=3, rhoA=1, twist_deg=[0, 90])
     assert b.properties.EI_y[0] == 2 and np.isclose(b.properties.twist[1], np.pi / 2)
     assert not b.has_torsion and fl.BeamModel(b).dofs.per_node == 5
+
+
+# ------------------------------------------------------------- rotating mass offset
+def _offset_deck(folder, rpm, cg=0.3, tc=0.0):
+    """A uniform 19 m blade deck (BModes format): mass centre ``cg`` m off the axis."""
+    from pathlib import Path
+
+    cert = Path(__file__).parent / "data" / "bmodes_certtest"
+    head = (cert / "blade_sec_props.dat").read_text().splitlines()[:5]
+    head[1] = "2        n_secs:     number of blade sections at which properties are specified (-)"
+    row = [f"{s}  0.0 0.0  100.0  2.0  12.0  4.0e7 2.0e8  2.0e6  2.0e9  {cg} 0.0 {tc}" for s in
+           (0.0, 1.0)]  # fmt: skip
+    (folder / "blade_sec_props.dat").write_text("\n".join(head + row) + "\n")
+    deck = (cert / "Test01_nonunif_blade.bmi").read_text()
+    el = " ".join(f"{x:.4f}" for x in np.linspace(0, 1, 21))
+    for old, new in (
+        ("60.0      rot_rpm", f"{rpm}      rot_rpm"),
+        ("35.0      radius", "20.0      radius"),
+        ("1.75      hub_rad", "1.0       hub_rad"),
+        ("12        nselt", "20        nselt"),
+        ("0.  0.08  0.16  0.24  0.32  0.40  0.48  0.56  0.64  0.72  0.80  0.90   1.0", el),
+    ):
+        assert old in deck
+        deck = deck.replace(old, new)
+    path = folder / f"offset_{rpm}.bmi"
+    path.write_text(deck)
+    return path
+
+
+def test_a_rotating_mass_offset_shifts_the_frequencies_as_in_bmodes(tmp_path):
+    # Oracle: pyBModes (BModes' own 15-DOF element, Hodges–Dowell kinematics), on a
+    # uniform blade with its mass centre 0.3 m off the axis. At rest the two differ by
+    # what BModes leaves out (the mass centre's axial motion with the lag slope: lag 2
+    # −0.4 %) and by the torsion elements' order (torsion 2 +0.5 %); the speed's effect,
+    # f(80 rpm)/f(0), is the rotating offset terms alone and agrees to 2e-4 (measured;
+    # 5e-4 allowed). Taking θ as a rotation vector (no twist about the normal) puts
+    # flap 1 1.2 % low and flap 2 4.6 % high at 80 rpm instead.
+    pytest.importorskip("pybmodes", reason="pybmodes (the test extra) is not installed")
+    import warnings
+
+    from pybmodes.models import RotatingBlade
+
+    ratios = {}
+    for rpm in (0.0, 80.0):
+        path = _offset_deck(tmp_path, rpm)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ref = np.asarray(RotatingBlade(path).run(n_modes=7).frequencies)
+        study = fl.load_study(path)
+        m = study.modes(n=7, coriolis=False)
+        ratios[rpm] = (m.frequency_hz, ref, m.labels)
+    f0, r0, labels = ratios[0.0]
+    f1, r1, _ = ratios[80.0]
+    assert labels[:5] == ("flap 1", "lag 1", "flap 2", "torsion 1", "lag 2")
+    np.testing.assert_allclose(f0, r0, rtol=6e-3)  # at rest: the differences above
+    np.testing.assert_allclose(f1 / f0, r1 / r0, rtol=5e-4)
+    assert r1[2] / r0[2] > 1.04  # the spin moves flap 2 by 4.4 %: the check has teeth

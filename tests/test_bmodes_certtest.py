@@ -85,20 +85,31 @@ def _assert_close(freqs, labels, published, n):
         assert freqs[k] == pytest.approx(ref, rel=TOL[family]), (k, labels[k], freqs[k], ref)
 
 
+LABELS_10 = ("flap 1", "lag 1", "flap 2", "lag 2", "flap 3", "torsion 1", "lag 3", "flap 4",
+             "torsion 2", "flap 5")  # fmt: skip
+
+
 def test_certtest_1_reproduces_bmodes_published_frequencies_and_labels():
-    # The first eight modes: flap 1-4, lag 1-3, torsion 1. Measured: flap and lag within
-    # 0.15 %, torsion 1 0.45 %. BModes' torsion element is quadratic (a mid-node), ours
-    # linear on the same 12 elements: torsion 2 (mode 9) is 1.4 % high at this mesh,
-    # and the flap 5 it couples with 0.53 %, so the check stops at mode 8.
+    # On the deck's 12 elements, the first eight modes: flap 1-4, lag 1-3, torsion 1.
+    # Measured: flap and lag within 0.18 %, torsion 1 0.23 %. BModes' torsion element is
+    # quadratic (a mid-node), ours linear on the same elements: torsion 2 (mode 9) is
+    # 1.2 % high at this mesh and the flap 5 it couples with 0.56 %.
     published = read_out(DECK1.with_suffix(".out"))
     study = fl.load_study(DECK1)
     assert study.modes_rpm == 60.0 and study.beam.n_elements == 12
     modes = study.modes(n=10, coriolis=False)
-    assert modes.labels[:8] == (
-        "flap 1", "lag 1", "flap 2", "lag 2", "flap 3", "torsion 1", "lag 3", "flap 4"
-    )  # fmt: skip
+    assert modes.labels == LABELS_10
     _assert_close(modes.frequency_hz, modes.labels, published, 8)
     _check_labels(study, modes, published, 8)
+    # Each element split in two with BModes' own sampling kept (resample=False: the
+    # torsion field then has BModes' mid-nodes): all ten modes, measured within 0.21 %
+    # (lag 3) and torsion 0.13 %
+    split = fl.load_study(DECK1, refine=2, resample=False)
+    modes = split.modes(n=10, coriolis=False)
+    assert modes.labels == LABELS_10
+    _assert_close(modes.frequency_hz, modes.labels, published, 10)
+    fine = fl.load_study(DECK1, refine=2)  # resampled: the linear table's blade instead
+    assert not np.allclose(fine.modes(n=4, coriolis=False).omega, modes.omega[:4], rtol=1e-3)
 
 
 def _bmodes_tip(study, tip, rpm):
@@ -121,7 +132,7 @@ def test_certtest_2_with_bmodes_tip_physics_reproduces_its_published_frequencies
     # 2.5 kg·m²). flexlink's tip body pulls centrifugally and its offset acts; BModes'
     # does neither (docs/theory.md §15). With BModes' tip physics written out here on
     # flexlink's reading of the blade, its first ten modes come within the targets
-    # (measured: flap and lag within 0.25 %, flap 5 0.42 %, torsion 0.32 and 0.79 %).
+    # (measured: flap and lag within 0.19 %, flap 5 0.45 %, torsion 0.21 and 0.76 %).
     published = read_out(DECK2.with_suffix(".out"))
     tip = dict(tip_mass=40.0, ixx_tip=10.0, iyy_tip=1.75, izz_tip=2.5)
     bare = fl.load_study(DECK1)
@@ -129,10 +140,7 @@ def test_certtest_2_with_bmodes_tip_physics_reproduces_its_published_frequencies
     study = fl.load_study(DECK2)  # the physical reading, for the labels
     modes = study.modes(n=10, coriolis=False)
     labels = modes.labels
-    assert labels[:10] == (
-        "flap 1", "lag 1", "flap 2", "lag 2", "flap 3", "torsion 1", "lag 3", "flap 4",
-        "torsion 2", "flap 5",
-    )  # fmt: skip
+    assert labels == LABELS_10
     _assert_close(freqs, labels, published, 10)
     _check_labels(study, modes, published, 10)
     # The deck's tip is what flexlink reads: mass, BModes' inertias (about x torsion, y
@@ -143,7 +151,7 @@ def test_certtest_2_with_bmodes_tip_physics_reproduces_its_published_frequencies
     np.testing.assert_array_equal(np.diag(body.inertia), [2.5, 1.75, 10.0])
     # The physics BModes leaves out stiffens the blade: the tip's centrifugal pull adds
     # m Ω² (R_hub + L) = 40 · (2π)² · 35 N = 55 kN of tension at the tip, so every flap
-    # and lag line rises (documented sizes: flap 1 +3.9 %, flap 2 +5.7 %, lag 1 +0.9 %).
+    # and lag line rises (documented sizes: flap 1 +3.9 %, flap 2 +5.8 %, lag 1 +0.9 %).
     assert np.all(modes.frequency_hz[:5] > freqs[:5])
 
 

@@ -116,3 +116,16 @@ def test_bad_input_is_one_line_and_exit_2(study, tmp_path, args, message):
 def test_help(name, tmp_path):
     done = flexlink(name, "--help", cwd=tmp_path)
     assert done.returncode == 0 and "usage: flexlink " + name in done.stdout
+
+
+def test_a_bmodes_deck_refined_with_its_own_sampling(tmp_path):
+    # Oracle: the Python API with the same options (refine=2, resample=False)
+    deck = ROOT / "tests" / "data" / "bmodes_certtest" / "Test01_nonunif_blade.bmi"
+    done = flexlink("modes", deck, "--n", 6, "--refine", 2, "--keep-sampling", "--json",
+                    "m.json", cwd=tmp_path)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    rec = json.loads((tmp_path / "m.json").read_text())
+    m = fl.load_study(deck, refine=2, resample=False).modes(n=6)
+    np.testing.assert_allclose(rec["frequency_hz"], m.frequency_hz, rtol=1e-12)
+    other = fl.load_study(deck, refine=2).modes(n=6)  # the default resamples
+    assert not np.allclose(rec["frequency_hz"], other.frequency_hz, rtol=1e-4)

@@ -411,3 +411,33 @@ def test_body_terms_are_the_lagrangian_of_its_kinetic_energy_in_3d():
     for name, ref in oracle.items():
         np.testing.assert_allclose(mine[name], ref, rtol=0, atol=1e-6 * np.abs(ref).max(),
                                    err_msg=name)  # fmt: skip
+
+
+def test_a_spinning_tip_body_offset_is_the_limit_of_a_short_heavy_offset_segment():
+    # Oracle: the section-offset path (distributed ρA with a mass centre off the axis,
+    # checked against pyBModes under rotation in test_blade_sections) over a last
+    # segment of length δ carrying the body's mass, which tends to the tip body as
+    # δ -> 0 with an error linear in δ (measured: exactly halving with δ); the
+    # Richardson limit of δ = 1 % and 0.5 % of L is within 3e-5 of the body (its
+    # quadratic remainder). 1e-4 allowed; the body without the twist about the normal
+    # (§5.1) misses by 5e-4 and 2e-3 on modes 1 and 3.
+    L, m_tip, cy = 10.0, 20.0, 0.4
+    props = dict(EA=1e9, EI_y=1e6, EI_z=4e6, GJ=5e5, rhoJ=0.5, rhoI_y=0.0, rhoI_z=0.0)
+    spin = fl.SupportState.rotation(omega=[0.0, 0.0, 6.0], hub_radius=1.0)
+    body = fl.Beam.from_table([0.0, L], rhoA=10.0, n_elements=40, **props,
+                              tip_body=fl.TipBody(m_tip, offset=(0.0, cy, 0.0)))  # fmt: skip
+    target = fl.modes(fl.BeamModel(body), spin, n=4).omega
+
+    def segment(frac):
+        ex = frac * L
+        extra = m_tip / ex
+        share = extra / (10.0 + extra)
+        st = [0.0, L - ex, L - ex + 1e-9 * L, L]
+        nodes = np.concatenate([np.linspace(0, L - ex, 41), np.linspace(L - ex, L, 9)[1:]])
+        beam = fl.Beam.from_table(st, rhoA=[10.0, 10.0, 10.0 + extra, 10.0 + extra],
+                                  cm_y=[0.0, 0.0, share * cy, share * cy], nodes=nodes,
+                                  **props)  # fmt: skip
+        return fl.modes(fl.BeamModel(beam), spin, n=4).omega
+
+    limit = 2.0 * segment(0.005) - segment(0.01)
+    np.testing.assert_allclose(target[:3], limit[:3], rtol=1e-4)

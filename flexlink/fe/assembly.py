@@ -327,6 +327,7 @@ def _offset_terms(p, x, W, rhoA, e, Nc, R, mat, sh) -> dict:
     for k, a in accel.items():
         B = 0.5 * (a[..., :, None] * e[..., None, :] + e[..., :, None] * a[..., None, :])
         B = B - np.einsum("...a,...a->...", a, e)[..., None, None] * E
+        B = B + _twist_about_normal(a, e)  # the section bends, then twists about its normal
         block = np.einsum("eq,eqai,eqab,eqbj->eij", W * rhoA, R, B, R, optimize=True)
         if k in lever:
             unit = {"y": E[1], "z": E[2]}
@@ -337,6 +338,29 @@ def _offset_terms(p, x, W, rhoA, e, Nc, R, mat, sh) -> dict:
         if np.any(block):
             out[f"Kb_{k}"] = block
     return out
+
+
+def _twist_about_normal(ma, c) -> np.ndarray:
+    """The second-order term of a point of a section that bends, then twists about its normal.
+
+    The section's rotation is that of its bending (carrying x̂ onto the
+    centre line's tangent) followed by the twist ``φ`` about the tangent, as
+    in Hodges and Dowell's rotor-blade kinematics; to second order it is the
+    rotation vector ``θ = (φ, −w', v')`` and a further ``δ = ½φ(0, θ_z, −θ_y)``
+    (the Euler–Bernoulli section stays normal to the centre line only so).
+    A point ``c`` of the section moves by ``δ × c`` more: the quadratic form
+    ``½θᵀCθ`` of ``(m a)·(δ × c)`` in ``θ`` (``m a`` the force of the point's
+    rigid acceleration), ``C_xy = ½(m a_x c_y − m a_y c_x)``, ``C_xz = ½(m a_x c_z
+    − m a_z c_x)``, symmetric. ``ma``, ``c`` (..., 3).
+    """
+    ma = np.asarray(ma, dtype=float)
+    c = np.asarray(c, dtype=float)
+    cxy = 0.5 * (ma[..., 0] * c[..., 1] - ma[..., 1] * c[..., 0])
+    cxz = 0.5 * (ma[..., 0] * c[..., 2] - ma[..., 2] * c[..., 0])
+    C = np.zeros(np.broadcast_shapes(ma.shape, c.shape)[:-1] + (3, 3))
+    C[..., 0, 1] = C[..., 1, 0] = cxy
+    C[..., 0, 2] = C[..., 2, 0] = cxz
+    return C
 
 
 def _lever_x(k: str, c: np.ndarray) -> float:
@@ -432,7 +456,11 @@ def tip_body_terms(body, L: float, Nc: np.ndarray, Rt: np.ndarray) -> dict:
     in_K_N = {"A_x": 1.0, "w_yy": -(L + c[0]), "w_zz": -(L + c[0])}
     for k, a in accel.items():
         tension = -m * (a[0] - in_K_N.get(k, 0.0))
-        out[f"Kb_{k}"] = ("tip", m * rot(0.5 * (np.outer(a, c) + np.outer(c, a)) - (a @ c) * E))
+        B = m * (0.5 * (np.outer(a, c) + np.outer(c, a)) - (a @ c) * E)
+        # the section bends, then twists about its normal: the body turns by a further
+        # δ = ½φ(0, θ_z, −θ_y), which moves its centre by δ × c
+        B += _twist_about_normal(m * a, c)
+        out[f"Kb_{k}"] = ("tip", rot(B))
         if tension != 0.0:
             out[f"Kb_{k}:span"] = ("span", tension)
 

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..fe.model import BeamModel
-from ..io.blade import drop_unsupported, element_nodes, table_to_beam
+from ..io.blade import drop_unsupported, element_nodes, midpoint_table, table_to_beam
 from ..io.bmodes import read_bmodes_study
 from ..io.study_file import StudySpec, read_toml_study, study_from_dict
 from ..motion import SpinUp
@@ -36,16 +36,24 @@ RPM = math.pi / 30.0
 MAX_ELEMENTS = 20_000
 
 
-def load_study(path, *, refine: int = 1, drop_unsupported: bool = False) -> Study:
+def load_study(
+    path, *, refine: int = 1, resample: bool = True, drop_unsupported: bool = False
+) -> Study:
     """Read a study: a TOML file, or a BModes ``.bmi`` deck (by its suffix).
 
     Parameters
     ----------
     path : str or Path
     refine : int
-        Split each element of the file's mesh into ``refine`` (a BModes deck's
-        properties are then held at the refined elements' mid-points): the
-        converged answer of the same blade.
+        Split each element of the file's mesh into ``refine``: the converged
+        answer of the same blade.
+    resample : bool
+        With ``refine`` and BModes' element-midpoint sampling: hold the
+        properties at the refined elements' mid-points (default; they tend to
+        the file's linear table), or keep the file's own element values
+        (``False``: the converged answer of the blade BModes solves, whose
+        torsion element has a mid-node, so ``refine=2, resample=False`` is the
+        nearest to BModes' own numbers; ``docs/theory.md`` §15).
     drop_unsupported : bool
         Study the blade without the blade-section properties (torsion, twist,
         offsets) this flexlink cannot model, instead of raising; the dropped
@@ -67,7 +75,7 @@ def load_study(path, *, refine: int = 1, drop_unsupported: bool = False) -> Stud
         raise ValueError(
             f"study file {str(path)!r} is not text: expected a .toml study or a .bmi BModes deck"
         ) from None
-    return Study(spec, refine=refine, drop_unsupported=drop_unsupported)
+    return Study(spec, refine=refine, resample=resample, drop_unsupported=drop_unsupported)
 
 
 class Study:
@@ -87,7 +95,14 @@ class Study:
         Blade-section columns left out (``drop_unsupported=True``).
     """
 
-    def __init__(self, spec: StudySpec, *, refine: int = 1, drop_unsupported: bool = False):
+    def __init__(
+        self,
+        spec: StudySpec,
+        *,
+        refine: int = 1,
+        resample: bool = True,
+        drop_unsupported: bool = False,
+    ):
         self.spec = spec
         table, pitch, self.dropped = spec.table, spec.pitch, ()
         if drop_unsupported:
@@ -101,12 +116,17 @@ class Study:
                 f"more than {MAX_ELEMENTS}: choose refine <= {MAX_ELEMENTS // n_file}"
             )
         nodes = element_nodes(spec.nodes, refine)
+        if not isinstance(resample, bool):
+            raise ValueError(f"resample must be True or False, got {resample!r}")
+        sampling = spec.sampling
+        if not resample and sampling == "element-midpoint" and refine > 1:
+            table, sampling = midpoint_table(table, spec.nodes), "linear"  # the file's elements
         self.beam = table_to_beam(
             table,
             nodes=nodes,
             theory=spec.theory,
             tip_body=spec.tip_body,
-            sampling=spec.sampling,
+            sampling=sampling,
             pitch=pitch,
         )
         self.model = BeamModel(self.beam)
