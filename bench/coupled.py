@@ -6,7 +6,10 @@ same arm along the trajectory the coupled run produced (prescribed motion), in
 one process. The issue's target is at least 5,000 steps/s for the coupled run.
 Each run is timed three times and the best kept (the machine's other load
 shows as spread); the coupled step's residual evaluations per step are
-printed beside it.
+printed beside it. When Exudyn is installed the same arm (without gravity,
+which Exudyn's 2D model cannot sag out of plane) runs in both codes against a
+converged flexlink reference (40 elements, 0.1 ms), with each run's rate
+and its errors in the elbow angle and the tip deflection at t = 1 s.
 
 Run:  python bench/coupled.py
 """
@@ -70,16 +73,136 @@ def main() -> None:
     print(f"  one-way, prescribed motion      {steps / wall_1:10,.0f} steps/s  "
           f"(coupled / one-way = {wall_1 / wall:.2f})")  # fmt: skip
     try:
-        import exudyn
-
-        print(
-            f"  Exudyn {exudyn.__version__} is installed; no comparison is printed: the same arm "
-            "in Exudyn (rigid bodies + an ANCFCable2D forearm) does not run yet, its cable's "
-            "clamp to the turning elbow body (ObjectJointGeneric, or Revolute2D + Prismatic2D, "
-            "on the cable's rigid marker) does not solve"
-        )
+        import exudyn  # noqa: F401
     except ImportError:
         print("  Exudyn not installed (pip install '.[bench]') : no comparison printed")
+        return
+    exudyn_comparison()
+
+
+# ---------------------------------------------------------------- Exudyn
+ARM = dict(L1=0.5, L2=0.8, E=70e9, b=0.004, h=0.02, rho=2700.0, G=26e9)
+
+
+def _tau(t):
+    return np.array([0.6 * math.sin(2.0 * t), 0.15 * math.cos(3.0 * t)])
+
+
+def exudyn_arm(n_el: int, dt: float, t_end: float = 1.0):
+    """The arm in Exudyn: rigid upper arm, the forearm as ObjectBeamGeometricallyExact2D
+    elements whose root node carries the elbow clamp (0.3 kg, 0.002 kg m²) and whose tip
+    node the payload (0.2 kg, 2e-5 kg m²); no gravity. Returns (wall s, q1, q2, tip v)."""
+    import exudyn as exu
+    from exudyn.itemInterface import (
+        LoadCoordinate,
+        MarkerBodyPosition,
+        MarkerNodeCoordinate,
+        NodeRigidBody2D,
+        ObjectBeamGeometricallyExact2D,
+        ObjectGround,
+        ObjectJointRevolute2D,
+        ObjectRigidBody2D,
+    )
+
+    a = ARM
+    area, Iz = a["b"] * a["h"], a["h"] * a["b"] ** 3 / 12
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    ground = mbs.AddObject(ObjectGround(referencePosition=[0, 0, 0]))
+    m_g = mbs.AddMarker(MarkerBodyPosition(bodyNumber=ground, localPosition=[0, 0, 0]))
+    n_ua = mbs.AddNode(NodeRigidBody2D(referenceCoordinates=[0.25, 0, 0]))
+    b_ua = mbs.AddObject(ObjectRigidBody2D(nodeNumber=n_ua, mass=4.0, inertia=0.085))
+    m_sh = mbs.AddMarker(MarkerBodyPosition(bodyNumber=b_ua, localPosition=[-0.25, 0, 0]))
+    m_el = mbs.AddMarker(MarkerBodyPosition(bodyNumber=b_ua, localPosition=[0.25, 0, 0]))
+    mbs.AddObject(ObjectJointRevolute2D(markerNumbers=[m_g, m_sh]))
+    xs = a["L1"] + np.linspace(0.0, a["L2"], n_el + 1)
+    nodes = [mbs.AddNode(NodeRigidBody2D(referenceCoordinates=[x, 0, 0])) for x in xs]
+    root = mbs.AddObject(ObjectRigidBody2D(nodeNumber=nodes[0], mass=0.3, inertia=0.002))
+    mbs.AddObject(ObjectRigidBody2D(nodeNumber=nodes[-1], mass=0.2, inertia=2e-5))
+    for i in range(n_el):
+        mbs.AddObject(ObjectBeamGeometricallyExact2D(
+            nodeNumbers=[nodes[i], nodes[i + 1]], length=a["L2"] / n_el,
+            massPerLength=a["rho"] * area, crossSectionInertia=a["rho"] * Iz,
+            bendingStiffness=a["E"] * Iz, axialStiffness=a["E"] * area,
+            shearStiffness=a["G"] * area * 5 / 6,
+        ))  # fmt: skip
+    m_root = mbs.AddMarker(MarkerBodyPosition(bodyNumber=root, localPosition=[0, 0, 0]))
+    mbs.AddObject(ObjectJointRevolute2D(markerNumbers=[m_el, m_root]))
+    c_ua = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_ua, coordinate=2))
+    c_rt = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nodes[0], coordinate=2))
+    mbs.AddLoad(
+        LoadCoordinate(
+            markerNumber=c_ua, load=0, loadUserFunction=lambda m, t, load: _tau(t)[0] - _tau(t)[1]
+        )
+    )
+    mbs.AddLoad(LoadCoordinate(markerNumber=c_rt, load=0,
+                               loadUserFunction=lambda m, t, load: _tau(t)[1]))  # fmt: skip
+    mbs.Assemble()
+    ss = exu.SimulationSettings()
+    ss.timeIntegration.numberOfSteps = round(t_end / dt)
+    ss.timeIntegration.endTime = t_end
+    ss.timeIntegration.generalizedAlpha.spectralRadius = 1.0
+    ss.timeIntegration.verboseMode = 0
+    ss.solutionSettings.writeSolutionToFile = False
+    t0 = time.perf_counter()
+    mbs.SolveDynamic(ss)
+    wall = time.perf_counter() - t0
+    out = exu.OutputVariableType
+    q1 = mbs.GetNodeOutput(n_ua, out.Coordinates)[2]
+    qr = mbs.GetNodeOutput(nodes[0], out.Coordinates)[2]
+    rel = np.array(mbs.GetNodeOutput(nodes[-1], out.Position)[:2]) - np.array(
+        mbs.GetNodeOutput(nodes[0], out.Position)[:2]
+    )
+    v_tip = -math.sin(qr) * rel[0] + math.cos(qr) * rel[1]  # along b's y
+    return wall, q1, qr - q1, v_tip
+
+
+def flexlink_arm(n_el: int, dt: float, t_end: float = 1.0):
+    """The same arm in flexlink without gravity: (wall s, q1, q2, tip v)."""
+    robot = fl.robots.load("planar_two_link")
+    spec = dict(robot.link("forearm").info["spec"])
+    spec["n_elements"] = n_el
+    robot = fl.FlexibleRobot.from_urdf(
+        fl.robots.directory() / "planar_two_link.urdf", [spec], name="planar_two_link"
+    )
+    robot.model.gravity.linear[:] = 0.0
+    t0 = time.perf_counter()
+    res = fl.simulate_robot(robot, t_end=t_end, dt=dt, torques=_tau)
+    wall = time.perf_counter() - t0
+    r = res.responses["forearm"]
+    return wall, res.q[-1, 0], res.q[-1, 1], r.d[-1][r.model.dofs.tip("v")]
+
+
+def exudyn_comparison() -> None:
+    import exudyn
+
+    print(
+        "  the same arm without gravity, 1 s, against a converged reference (flexlink, 40 "
+        "elements, dt = 0.1 ms);"
+    )
+    print(f"  Exudyn {exudyn.__version__}: ObjectBeamGeometricallyExact2D elements")
+    ref = flexlink_arm(40, 1e-4)
+    print(f"    reference: elbow {ref[2]:.6f} rad, tip deflection {1e3 * ref[3]:.4f} mm")
+    rows = [("flexlink", flexlink_arm, 10, 1e-3), ("flexlink", flexlink_arm, 10, 2.5e-4),
+            ("Exudyn", exudyn_arm, 10, 1e-3), ("Exudyn", exudyn_arm, 10, 2.5e-4),
+            ("Exudyn", exudyn_arm, 20, 1e-3)]  # fmt: skip
+    for name, run, n, dt in rows:
+        try:
+            wall, _, q2, v = run(n, dt)
+        except Exception as exc:  # Exudyn's Newton may not converge
+            print(f"    {name:8} {n} el., dt = {dt * 1e3:g} ms: failed ({type(exc).__name__})")
+            continue
+        rate = round(1.0 / dt) / wall
+        print(
+            f"    {name:8} {n} el., dt = {dt * 1e3:g} ms: {rate:9,.0f} steps/s, "
+            f"elbow error {abs(q2 / ref[2] - 1):.1e}, tip error {abs(v / ref[3] - 1):.1e}"
+        )
+    print(
+        "  Exudyn's 2D beam element is linear (its clamped forearm's lag 2 is 2.1 % high at 10\n"
+        "  elements, 0.12 % at 40, against flexlink's cubic elements' 2e-5), so at flexlink's\n"
+        "  tip accuracy it needs about twice the elements, where its Newton iterations converge\n"
+        "  slowly on this slender strip (EA L²/EI = 5e5) or not at all (40 elements)."
+    )
 
 
 if __name__ == "__main__":
