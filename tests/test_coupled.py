@@ -372,3 +372,18 @@ def test_the_step_wise_integrator_lands_on_times_and_names_its_errors():
         fl.CoupledIntegrator(robot, 0.0)
     with pytest.raises(ValueError, match="FlexibleRobot"):
         fl.CoupledIntegrator("arm", 1e-3)
+
+
+def test_a_run_that_overflows_stops_at_once_naming_the_time():
+    # a finite but absurd torque (1e300 N·m from t = 5 ms) overflows the accelerations:
+    # the Newton iterations stop on the first non-finite iterate (no retry), the error
+    # names the time, and the result up to the step before is kept
+    robot = fl.robots.load("planar_two_link")
+
+    def tau(t):
+        return np.array([1e300 if t > 0.0045 else 0.0, 0.0])
+
+    with pytest.raises(fl.SimulationError, match=r"non-finite at t = 0.005 s") as err:
+        fl.simulate_robot(robot, t_end=0.01, dt=1e-3, torques=tau)
+    np.testing.assert_allclose(err.value.response.t, [0.0, 0.001, 0.002, 0.003, 0.004])
+    assert np.all(np.isfinite(err.value.response.q))

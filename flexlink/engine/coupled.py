@@ -180,6 +180,12 @@ def _q_pattern():
 _Q0, _Q_IDX = _q_pattern()
 
 
+def _root_rows(roots, d1, dd1):
+    """``T K_r d₁ + T C_r ḋ₁`` from the stacked ``roots = [T K_r; T C_r]`` (12, p)."""
+    both = roots @ np.stack([d1, dd1], axis=1)  # (12, 2)
+    return both[:6, 0] + both[6:, 1]
+
+
 def _amax(x) -> float:
     """``max |x|`` (one BLAS call)."""
     return abs(x[_idamax(x)])
@@ -279,8 +285,9 @@ class _Stepper:
             R_b = L.gbmv(L.mass_T, ddd, FF[:n])
             R_b = L.gbmv(bands[1, :nl].reshape(L.shape).T, dd, R_b)
             R_b = L.gbmv(bands[0, :nl].reshape(L.shape).T, d, R_b)
-            TK, TC = bands[0, nl:].reshape(6, L.p), bands[1, nl:].reshape(6, L.p)
-            w = L.TMr @ ddd[n1] + TC @ dd[n1] + TK @ d[n1] + FF[n:]
+            roots = bands[:2, nl:].reshape(12, L.p)  # T K_r, then T C_r
+            w = L.TMr @ ddd[n1] + FF[n:]
+            w += _root_rows(roots, d[n1], dd[n1])
             f = w if L.identity else L.XT @ w  # on the parent joint, in its frame
             if self.shared:
                 self.fsum[L.joint] += f
@@ -414,13 +421,15 @@ class _Stepper:
         converged state are the last evaluated ones carried through the last
         (tolerance-sized) update to first order.
         """
-        self.iterations = 0
+        self.iterations, self.nonfinite = 0, False
         start = vdot, ddds
         rebuild = self.stale or self.jac_key != (cd, cv)
         out = self._iterate(q_n, U0, V0, cd, cv, base, start, tau, imposed, rebuild)
-        if out is None and not rebuild:  # the Jacobian held was too old: once more, fresh
+        if out is None and not rebuild and not self.nonfinite:  # the Jacobian held was too old
             out = self._iterate(q_n, U0, V0, cd, cv, base, start, tau, imposed, True)
         if out is None:
+            if step and self.nonfinite:
+                raise SimulationError(f"the solution turned non-finite at t = {t_new:g} s", None)
             if step:
                 raise SimulationError(
                     f"the coupled Newton iterations did not converge at t = {t_new:g} s "
@@ -492,6 +501,9 @@ class _Stepper:
             if ratio <= 1.0:
                 converged = True
                 break
+            if not math.isfinite(ratio):  # the iterate is not finite: no step can follow
+                self.nonfinite = True
+                break
             if math.isfinite(last_ratio):
                 theta = ratio / last_ratio
                 if (theta < 1.0 and theta / (1.0 - theta) * ratio <= 1.0) or (
@@ -551,11 +563,17 @@ def _kinds_of_torque(torques, nv: int):
     )
 
 
-def _torque_vector(value, nv: int, what: str, alternatives: str = "") -> np.ndarray:
+def _torque_vector(value, nv: int, what, alternatives: str = "") -> np.ndarray:
     """``value`` as ``nv`` finite joint torques (N·m, N); errors name ``what``.
 
-    Called once per step on a controller's output: the finiteness test is one sum.
+    Called once per step on a controller's output: the finiteness test is one
+    sum, and ``what`` may be a callable giving the name only when one is needed.
     """
+    if isinstance(value, np.ndarray) and value.shape == (nv,) and value.dtype == float:
+        if math.isfinite(value.sum()):
+            return value
+    if callable(what):
+        what = what()
     try:
         tau = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -840,7 +858,7 @@ class CoupledIntegrator:
             state = RobotState(t, self.q.copy(), self.v.copy(), dict(self.d), dict(self.d_dot),
                                {lk.name: lk.model for lk in self._links})  # fmt: skip
             tau = src(t, state)
-        return _torque_vector(tau, nv, f"torques at t = {t:g} s")
+        return _torque_vector(tau, nv, lambda: f"torques at t = {t:g} s")
 
     def _record(self, kins) -> None:
         out = self._out
@@ -901,7 +919,7 @@ class CoupledIntegrator:
                     None,
                 ) from exc
         else:
-            tau = _torque_vector(torques, self._model.nv, f"torques at t = {t_new:g} s")
+            tau = _torque_vector(torques, self._model.nv, lambda: f"torques at t = {t_new:g} s")
         try:
             kins = self._advance(tau, h, t_new)
         except SimulationError:
@@ -942,8 +960,6 @@ class CoupledIntegrator:
         vdot, ddds, q, v, ds, dds, tau_full, kins = self._stepper.solve(
             q, U0, V0, cd, cv, base, guess, ddds, tau, imposed, t_new, True
         )
-        if not math.isfinite(q.sum() + sum(x.sum() for x in ds.values())):
-            raise SimulationError(f"the solution turned non-finite at t = {t_new:g} s", None)
         self._a_r = ca * vdot + a_c
         self._a_b = {nm: ca * ddds[nm] + ab_c[nm] for nm in ab_c}
         self.t, self.q, self.v, self.a = t_new, q, v, vdot
