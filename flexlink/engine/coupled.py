@@ -225,6 +225,7 @@ class _Stepper:
         self.key = None  # the (cd, cv) of self.mix
         self.jac_key = None  # the (cd, cv) of the Jacobian held, None before the first
         self.stale = True  # rebuild the Jacobian at the next step's first iterate
+        self.controlled = False  # a controller gives the torques (for the failure message)
         self.iterations = self.jacobians = 0
 
     # -- the residual
@@ -433,7 +434,13 @@ class _Stepper:
             if step:
                 raise SimulationError(
                     f"the coupled Newton iterations did not converge at t = {t_new:g} s "
-                    f"(|Δv̇| = {self.last_size:.3g}); take a smaller dt",
+                    f"(|Δv̇| = {self.last_size:.3g}); take a smaller dt"
+                    + (
+                        ", or check the controller's gains (a controller that drives the run "
+                        "unstable stops the iterations too)"
+                        if self.controlled
+                        else ""
+                    ),
                     None,
                 )
             out = self.last_iterate
@@ -801,6 +808,7 @@ class CoupledIntegrator:
         self._am, self._af, self._gam, self._beta = _alpha_coefficients(rho_inf)
         self._ca = (1.0 - self._af) / (1.0 - self._am)  # ∂a_{n+1}/∂(acceleration_{n+1})
         self._stepper = _Stepper(robot, links, free_idx, pres_idx, tol, max_iterations)
+        self._stepper.controlled = self._kind == "controller"
         self._h_coef = None
         # initial beam states and accelerations: consistent with the robot at t = 0
         ds = {L.name: np.zeros(L.n) for L in links}
