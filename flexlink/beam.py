@@ -469,8 +469,7 @@ class TipBody:
                 f"TipBody.inertia must be positive semi-definite; its principal moments are "
                 f"{principal.tolist()} kg·m²"
             )
-        if not isinstance(self.physical, bool):
-            raise ValueError(f"TipBody.physical must be True or False, got {self.physical!r}")
+        object.__setattr__(self, "physical", _checks.flag("TipBody.physical", self.physical))
         if self.physical and principal[0] + principal[1] < principal[2] - 1e-9 * scale:
             raise ValueError(
                 f"TipBody.inertia has principal moments {principal.tolist()} kg·m², which "
@@ -514,6 +513,7 @@ class TipBody:
         TipBody
             Offset ``R c`` and inertia ``R J Rᵀ`` with ``R`` the rotation about x.
         """
+        angle = _checks.finite("TipBody.rotated: angle (rad)", angle)
         c, s = math.cos(angle), math.sin(angle)
         R = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
         J = R @ self.inertia @ R.T

@@ -387,3 +387,30 @@ def test_a_run_that_overflows_stops_at_once_naming_the_time():
         fl.simulate_robot(robot, t_end=0.01, dt=1e-3, torques=tau)
     np.testing.assert_allclose(err.value.response.t, [0.0, 0.001, 0.002, 0.003, 0.004])
     assert np.all(np.isfinite(err.value.response.q))
+
+
+def test_careless_step_wise_inputs_are_named():
+    robot = fl.robots.load("planar_two_link")
+    traj = fl.JointTrajectory.point_to_point(robot.model, [0.0, 0.0], [0.5, -0.5], 0.5)
+    # a joint named twice is one free joint (it was taken for "every joint free")
+    twice = fl.CoupledIntegrator(robot, 1e-3, free=["elbow", "elbow"], trajectory=traj,
+                                 torques=np.zeros(2)).advance(0.02)  # fmt: skip
+    once = fl.CoupledIntegrator(robot, 1e-3, free=["elbow"], trajectory=traj,
+                                torques=np.zeros(2)).advance(0.02)  # fmt: skip
+    np.testing.assert_array_equal(twice.q, once.q)
+    for kwargs, message in (
+        (dict(tol=-1.0), "tol must be > 0"),
+        (dict(tol=0.5), "tol < 0.01"),
+        (dict(max_iterations=1), "max_iterations must be an integer >= 2"),
+        (dict(max_iterations=True), "max_iterations must be an integer >= 2"),
+        (dict(free=5), "free must be a joint name or a list"),
+        (dict(trajectory="x", free=[]), "trajectory must be a fl.JointTrajectory"),
+        (dict(output_every=True), "output_every must be a positive integer"),
+        (dict(torques=[True, False]), "must be numbers, got the bools"),
+        (dict(torques=lambda t: None), "the torques are None"),
+    ):
+        with pytest.raises(ValueError, match=message):
+            fl.CoupledIntegrator(robot, 1e-3, **kwargs)
+    run = fl.CoupledIntegrator(robot, 1e-3, torques=np.zeros(2)).advance(0.005)
+    with pytest.raises(ValueError, match="before the integrator's time"):
+        run.advance(0.001)

@@ -581,6 +581,10 @@ def _torque_vector(value, nv: int, what, alternatives: str = "") -> np.ndarray:
             return value
     if callable(what):
         what = what()
+    if value is None:
+        raise ValueError(f"{what}: the torques are None (a callable that returns nothing?)")
+    if np.asarray(value).dtype == bool:
+        raise ValueError(f"{what} must be numbers, got the bools {value!r}")
     try:
         tau = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -748,9 +752,30 @@ class CoupledIntegrator:
         self.dt = _checks.positive("dt", dt)
         if isinstance(free, str):
             free = [free]
-        if not (isinstance(output_every, int | np.integer) and output_every >= 1):
+        if free is not None and not isinstance(free, list | tuple):
+            raise ValueError(f"free must be a joint name or a list of joint names, got {free!r}")
+        if isinstance(output_every, bool) or not (
+            isinstance(output_every, int | np.integer) and output_every >= 1
+        ):
             raise ValueError(f"output_every must be a positive integer, got {output_every!r}")
         self.output_every = int(output_every)
+        tol = _checks.positive("tol", tol)
+        if tol >= 1e-2:
+            raise ValueError(
+                f"tol is relative to the accelerations' scale: give tol < 0.01, got {tol!r}"
+            )
+        if isinstance(max_iterations, bool) or not (
+            isinstance(max_iterations, int | np.integer) and max_iterations >= 2
+        ):
+            raise ValueError(
+                "max_iterations must be an integer >= 2 (the stop estimates the contraction "
+                f"of two updates), got {max_iterations!r}"
+            )
+        if trajectory is not None and not callable(getattr(trajectory, "evaluate", None)):
+            raise ValueError(
+                "trajectory must be a fl.JointTrajectory (for the prescribed joints), got "
+                f"{type(trajectory).__name__}"
+            )
         self._kind, self._tau_src = (
             (None, None) if torques is None else _kinds_of_torque(torques, nv)
         )
@@ -762,14 +787,14 @@ class CoupledIntegrator:
         else:
             free_idx = []
             for jn in free:
-                if jn not in names or names.index(jn) == 0:
+                if not isinstance(jn, str) or jn not in names or names.index(jn) == 0:
                     raise ValueError(
                         f"free names a joint {jn!r} that the model {model.name!r} does not "
                         f"have; its joints are {names[1:]}"
                     )
                 j = model.joints[names.index(jn)]
                 free_idx += list(range(j.idx_v, j.idx_v + j.nv))
-        free_idx = np.array(sorted(free_idx), dtype=int)
+        free_idx = np.array(sorted(set(free_idx)), dtype=int)  # a name given twice is one
         pres_idx = np.array([k for k in range(nv) if k not in set(free_idx.tolist())], dtype=int)
         if pres_idx.size and trajectory is None:
             raise ValueError("prescribed joints need a trajectory (give trajectory=, or free=None)")
@@ -930,8 +955,8 @@ class CoupledIntegrator:
             tau = _torque_vector(torques, self._model.nv, lambda: f"torques at t = {t_new:g} s")
         try:
             kins = self._advance(tau, h, t_new)
-        except SimulationError:
-            self.status = "failed"
+        except SimulationError as exc:
+            self.status, self._message = "failed", str(exc)
             raise
         self._on_grid = on_grid
         self.n_steps += 1
@@ -977,6 +1002,11 @@ class CoupledIntegrator:
     def advance(self, t: float):
         """Step with the torque source to time ``t``, the last step shortened to land on it."""
         t = _checks.finite("t", t)
+        if t < self.t - 1e-9 * self.dt:
+            raise ValueError(
+                f"advance(t): t = {t:g} s is before the integrator's time {self.t:g} s; "
+                "it steps forward only"
+            )
         with single_thread(), np.errstate(over="ignore", invalid="ignore"):
             while self.status == "running" and self.t < t - 1e-9 * self.dt:
                 nxt = (self.n_steps + 1) * self.dt if self._on_grid else self.t + self.dt
@@ -1004,6 +1034,7 @@ class CoupledIntegrator:
                 out_d[nm].append([self.d[nm], self.d_dot[nm], self.d_ddot[nm]])
                 out_kin[nm].append(self._last_kins[j])
         status = status or ("failed" if self.status == "failed" else "completed")
+        message = message or getattr(self, "_message", "")
         T = np.array(out["t"])
         data = model.createData()
         responses = {}

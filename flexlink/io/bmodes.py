@@ -285,6 +285,11 @@ def read_bmodes_study(path) -> StudySpec:
     path = deck["source"]
     if deck["beam_type"] != 1:
         raise ValueError(f"{path}: beam_type = {deck['beam_type']:g}; flexlink reads blades (1)")
+    if deck["id_mat"] != 1:
+        raise ValueError(
+            f"{path}: id_mat = {deck['id_mat']:g}; flexlink reads isotropic section "
+            "properties (1), as BModes does"
+        )
     if deck["hub_conn"] != 1:
         raise ValueError(
             f"{path}: hub_conn = {deck['hub_conn']:g}; flexlink's beam is clamped at the root (1)"

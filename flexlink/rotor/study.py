@@ -17,10 +17,12 @@ from __future__ import annotations
 import copy
 import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
 
+from .. import _checks
 from ..fe.model import BeamModel
 from ..io.blade import drop_unsupported, element_nodes, midpoint_table, table_to_beam
 from ..io.bmodes import read_bmodes_study
@@ -59,6 +61,8 @@ def load_study(
         offsets) this flexlink cannot model, instead of raising; the dropped
         columns are in ``Study.dropped``.
     """
+    if not isinstance(path, str | os.PathLike):
+        raise ValueError(f"load_study: path must be a file name (str or Path), got {path!r}")
     path = Path(path)
     if not path.is_file():
         what = "is a directory" if path.is_dir() else "does not exist"
@@ -103,6 +107,8 @@ class Study:
         resample: bool = True,
         drop_unsupported: bool = False,
     ):
+        resample = _checks.flag("resample", resample)
+        drop_unsupported = _checks.flag("drop_unsupported", drop_unsupported)
         self.spec = spec
         table, pitch, self.dropped = spec.table, spec.pitch, ()
         if drop_unsupported:
@@ -116,8 +122,6 @@ class Study:
                 f"more than {MAX_ELEMENTS}: choose refine <= {MAX_ELEMENTS // n_file}"
             )
         nodes = element_nodes(spec.nodes, refine)
-        if not isinstance(resample, bool):
-            raise ValueError(f"resample must be True or False, got {resample!r}")
         sampling = spec.sampling
         if not resample and sampling == "element-midpoint" and refine > 1:
             table, sampling = midpoint_table(table, spec.nodes), "linear"  # the file's elements
