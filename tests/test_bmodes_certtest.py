@@ -157,14 +157,29 @@ def test_certtest_2_with_bmodes_tip_physics_reproduces_its_published_frequencies
 
 def test_a_bmodes_v1_deck_reads_as_its_v3_twin(tmp_path):
     # BModes before v3.00 named the speed romg/romg_mult and had no cm_axial line;
-    # the same deck in both dialects is the same model
-    v3 = DECK2.read_text()
+    # the same deck in both dialects is the same model (deck 1 names rot_rpm; its tip
+    # values are set so that a line read one off would show)
+    v3 = DECK1.read_text()
+    for x, y in (
+        ("0.        tip_mass", "40.       tip_mass"),
+        ("0.        ixx_tip", "10.0      ixx_tip"),
+        ("0.        iyy_tip", "1.75      iyy_tip"),
+        ("0.        izz_tip", "2.5       izz_tip"),
+    ):
+        assert x in v3
+        v3 = v3.replace(x, y)
+    assert "rot_rpm:" in v3 and "rpm_mult:" in v3
     old = v3.replace("rot_rpm:", "romg:").replace("rpm_mult:", "romg_mult:")
     old = "\n".join(line for line in old.splitlines() if "cm_axial" not in line) + "\n"
     (tmp_path / "old.bmi").write_text(old)
+    (tmp_path / "v3.bmi").write_text(v3)
     (tmp_path / "blade_sec_props.dat").write_text((DATA / "blade_sec_props.dat").read_text())
-    a, b = fl.load_study(tmp_path / "old.bmi"), fl.load_study(DECK2)
-    assert a.beam.tip_body == b.beam.tip_body and a.modes_rpm == b.modes_rpm
+    a, b = fl.load_study(tmp_path / "old.bmi"), fl.load_study(tmp_path / "v3.bmi")
+    assert a.beam.tip_body == b.beam.tip_body and a.modes_rpm == b.modes_rpm == 60.0
+    np.testing.assert_array_equal(np.diag(a.beam.tip_body.inertia), [2.5, 1.75, 10.0])
+    (tmp_path / "bad.bmi").write_text(old.replace("10.0      ixx_tip", "10.0      ixy_tip"))
+    with pytest.raises(ValueError, match="expected cm_axial .* or ixx_tip"):
+        fl.load_study(tmp_path / "bad.bmi")
     np.testing.assert_array_equal(
         a.modes(n=4, coriolis=False).omega, b.modes(n=4, coriolis=False).omega
     )

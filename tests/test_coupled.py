@@ -298,9 +298,9 @@ def test_the_jacobian_held_across_steps_gives_the_fresh_jacobians_answer(monkeyp
     # Oracle: the same run rebuilding the Jacobian at every step (THETA_REBUILD < 0, the
     # solver before it kept one). Either way each step's equations are solved to the
     # Newton tolerance (1e-9 of the accelerations' scale), so the answers agree to it,
-    # amplified along the run by the stiff beam modes: 3e-7 measured in q over 500
-    # steps with a torque jump. 1e-6 is 3e-4 of the time discretization error at this
-    # dt (3.5e-3, against dt/2), so the two are the same solution.
+    # amplified along the run by the stiff beam modes: 4.6e-7 of q and 3.7e-7 of d
+    # measured over 500 steps with a torque jump. 2e-6 is 6e-4 of the time
+    # discretization error at this dt (3.5e-3, against dt/2): the same solution.
     from flexlink.engine import coupled
 
     robot = fl.robots.load("planar_two_link")
@@ -323,9 +323,9 @@ def test_the_jacobian_held_across_steps_gives_the_fresh_jacobians_answer(monkeyp
     fresh = fl.simulate_robot(robot, t_end=0.5, dt=1e-3, torques=tau)
     assert counts["jacobians"] == 501  # every step and the initial solve
     assert n_held < 0.3 * 501  # measured 0.12 per step on the bench's arm
-    np.testing.assert_allclose(held.q, fresh.q, rtol=0, atol=1e-6 * np.abs(fresh.q).max())
+    np.testing.assert_allclose(held.q, fresh.q, rtol=0, atol=2e-6 * np.abs(fresh.q).max())
     d_h, d_f = held.responses["forearm"].d, fresh.responses["forearm"].d
-    np.testing.assert_allclose(d_h, d_f, rtol=0, atol=1e-6 * np.abs(d_f).max())
+    np.testing.assert_allclose(d_h, d_f, rtol=0, atol=2e-6 * np.abs(d_f).max())
 
 
 def _pd(t, state):
@@ -341,7 +341,7 @@ def test_the_step_wise_integrator_equals_simulate_robot_bit_for_bit():
     while integ.n_steps < 200:
         integ.step(_pd(integ.t + 1e-3, integ.state))
     res = integ.result()
-    assert integ.t == pytest.approx(0.2, abs=1e-15) and res.status == "completed"
+    assert integ.t == pytest.approx(0.2, abs=1e-15) and res.status == "running"
     np.testing.assert_array_equal(res.q, ref.q)
     np.testing.assert_array_equal(res.torques, ref.torques)
     np.testing.assert_array_equal(res.responses["forearm"].d, ref.responses["forearm"].d)
@@ -414,3 +414,20 @@ def test_careless_step_wise_inputs_are_named():
     run = fl.CoupledIntegrator(robot, 1e-3, torques=np.zeros(2)).advance(0.005)
     with pytest.raises(ValueError, match="before the integrator's time"):
         run.advance(0.001)
+
+
+def test_a_step_that_does_not_converge_can_be_tried_again_smaller():
+    # Newton failing leaves the state at the step's start: the error says so, the
+    # integrator keeps running, and the same step with a smaller dt then goes through
+    robot = fl.robots.load("planar_two_link")
+    run = fl.CoupledIntegrator(robot, 0.05, max_iterations=2)
+    with pytest.raises(fl.SimulationError, match="did not converge at t = 0.05 s"):
+        run.step(np.array([5.0, 2.0]))
+    assert run.status == "running" and run.t == 0.0 and run.n_steps == 0
+    run.step(np.array([5.0, 2.0]), dt=1e-3)
+    assert run.t == 1e-3 and run.n_steps == 1
+    ref = fl.CoupledIntegrator(robot, 1e-3, max_iterations=2)
+    ref.step(np.array([5.0, 2.0]))
+    np.testing.assert_array_equal(run.q, ref.q)
+    with pytest.raises(ValueError, match="does not move the time"):
+        run.step(np.zeros(2), dt=1e-20)

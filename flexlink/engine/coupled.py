@@ -505,6 +505,8 @@ class _Stepper:
                 ddds[L.name] = x
                 a_scale = _amax(x) + scale * L.length + 9.81
                 ratio = max(ratio, _amax(delta) / (tol * a_scale))
+            if math.isfinite(last_ratio):
+                theta = ratio / last_ratio  # (also on the last update: it marks the Jacobian)
             if ratio <= 1.0:
                 converged = True
                 break
@@ -512,7 +514,6 @@ class _Stepper:
                 self.nonfinite = True
                 break
             if math.isfinite(last_ratio):
-                theta = ratio / last_ratio
                 if (theta < 1.0 and theta / (1.0 - theta) * ratio <= 1.0) or (
                     theta > 0.5 and ratio <= 1e3  # stalled at round-off
                 ):
@@ -703,7 +704,8 @@ class CoupledIntegrator:
     rho_inf : float
         Spectral radius of the generalised-α (1: average acceleration).
     output_every : int
-        Record every this many steps (and the last step of :meth:`advance`).
+        Record every this many steps; :meth:`result` adds the current state
+        when it was not recorded.
     tol, max_iterations
         Newton tolerance (relative to the accelerations' scale) and iteration cap.
 
@@ -719,6 +721,10 @@ class CoupledIntegrator:
         The torques of the last step: applied (free joints), needed (prescribed).
     n_steps : int
     status : {"running", "failed"}
+        A step that fails without changing the state (Newton iterations that do
+        not converge, a controller that raises, bad torques) raises and may be
+        tried again, with a smaller ``dt`` or other torques; a solution that
+        turns non-finite ends the run (``"failed"``).
     """
 
     def __init__(
@@ -846,6 +852,7 @@ class CoupledIntegrator:
                 kin = L.motion.state_at(q0, v0, a0_traj)
                 ds[L.name] = L.model.static(state_from_kinematics(kin))
         self.t, self.n_steps, self.status, self._on_grid = 0.0, 0, "running", True
+        self._message = ""
         self.q, self.v, self.d, self.d_dot = q0.copy(), v0.copy(), ds, dds
         if self._kind is None:
             tau = np.zeros(nv)
@@ -919,12 +926,16 @@ class CoupledIntegrator:
         with single_thread(), np.errstate(over="ignore", invalid="ignore"):
             return self._step(torques, dt, None)
 
-    def _step(self, torques, dt, _t_new):
-        """:meth:`step` inside the caller's single-thread and errstate blocks."""
+    def _check_running(self) -> None:
         if self.status != "running":
             raise ValueError(
-                f"the integrator {self.status} at t = {self.t:g} s; result() holds the run so far"
+                f"the integrator {self.status} at t = {self.t:g} s ({self._message}); "
+                "result() holds the run so far"
             )
+
+    def _step(self, torques, dt, _t_new):
+        """:meth:`step` inside the caller's single-thread and errstate blocks."""
+        self._check_running()
         grid = (self.n_steps + 1) * self.dt
         if _t_new is not None:
             t_new = _t_new
@@ -936,6 +947,10 @@ class CoupledIntegrator:
         # change the coefficients, and with them the Jacobian held, at each step)
         on_grid = self._on_grid and t_new == grid
         h = self.dt if on_grid else t_new - self.t
+        if not t_new > self.t:
+            raise ValueError(
+                f"dt = {dt!r} does not move the time t = {self.t!r} s (below its resolution)"
+            )
         if torques is None:
             if self._kind is None:
                 raise ValueError(
@@ -956,9 +971,13 @@ class CoupledIntegrator:
         try:
             kins = self._advance(tau, h, t_new)
         except SimulationError as exc:
-            self.status, self._message = "failed", str(exc)
+            # the state is still the step's start: the step may be tried again (smaller
+            # dt, other torques), unless the solution turned non-finite
+            self._message = str(exc)
+            if self._stepper.nonfinite:
+                self.status = "failed"
             raise
-        self._on_grid = on_grid
+        self._on_grid, self._message = on_grid, ""
         self.n_steps += 1
         if self.n_steps % self.output_every == 0:
             self._record(kins)
@@ -1002,6 +1021,12 @@ class CoupledIntegrator:
     def advance(self, t: float):
         """Step with the torque source to time ``t``, the last step shortened to land on it."""
         t = _checks.finite("t", t)
+        self._check_running()
+        if (t - self.t) / self.dt > MAX_STEPS:
+            raise ValueError(
+                f"advance(t): t = {t:g} s is more than {MAX_STEPS:.0e} steps of dt = "
+                f"{self.dt:g} s away"
+            )
         if t < self.t - 1e-9 * self.dt:
             raise ValueError(
                 f"advance(t): t = {t:g} s is before the integrator's time {self.t:g} s; "
@@ -1033,8 +1058,8 @@ class CoupledIntegrator:
                 nm = L.name
                 out_d[nm].append([self.d[nm], self.d_dot[nm], self.d_ddot[nm]])
                 out_kin[nm].append(self._last_kins[j])
-        status = status or ("failed" if self.status == "failed" else "completed")
-        message = message or getattr(self, "_message", "")
+        status = status or self.status  # "running": it may be stepped on
+        message = message or self._message
         T = np.array(out["t"])
         data = model.createData()
         responses = {}

@@ -168,9 +168,16 @@ def read_bmi(path) -> dict:
     r.comment()
     r.comment()
     for name in TIP:
-        if name == "cm_axial" and not r.label().startswith("cm_axial"):
-            deck[name] = 0.0  # BModes before v3.00 has no cm_axial line
-            continue
+        if name == "cm_axial":
+            label = r.label()
+            if label.startswith("ixx_tip"):
+                deck[name] = 0.0  # BModes before v3.00 has no cm_axial line
+                continue
+            if not label.startswith("cm_axial"):
+                raise r.fail(
+                    "expected cm_axial (a v3.00 deck) or ixx_tip (a deck before v3.00) "
+                    f"after cm_loc, found the label {label!r}"
+                )
         deck[name] = r.number(name)
     r.comment()
     r.comment()
@@ -248,10 +255,11 @@ def _section_table(sp: dict, m: dict, span: float, *, source: str, sec_path) -> 
     e_t = -(sp["tc_offst"] * m["tc_offst_mult"] - sp["sc_offst"] * m["sc_offst_mult"])
     EI_z = sp["edge_stff"] * m["edge_stff_mult"] - EA * e_t**2
     rhoI_z = edge - rhoA * e_g**2
-    for name, values, what in (
-        ("edge_stff", EI_z, "EA·(tc_offst − sc_offst)²"),
-        ("edge_iner", rhoI_z, "mass_den·cg_offst²"),
+    for name, values, what, full in (
+        ("edge_stff", EI_z, "EA·(tc_offst − sc_offst)²", sp["edge_stff"]),
+        ("edge_iner", rhoI_z, "mass_den·cg_offst²", sp["edge_iner"]),
     ):
+        values[np.abs(values) <= 1e-12 * np.abs(full)] = 0.0  # a share equal to the whole
         bad = np.flatnonzero(values < 0)
         if bad.size:
             k = int(bad[0])
