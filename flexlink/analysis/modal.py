@@ -257,6 +257,7 @@ def modes(
         diag = 2 * bd.half_bandwidth(K)
         sigma += 1e-7 * np.sqrt(np.abs(K[:, diag]).max() / np.abs(M[:, diag]).max())
         lu, piv, info = bd.factor(sigma * sigma * M + sigma * C + K)
+    check_factor(lu)
     operator = _ShiftInvert(M, C + sigma * M, lu, piv, sigma, _frequency_scale(M, K, lu, piv))
     k = 2 * n  # two roots per mode
     while True:
@@ -303,6 +304,16 @@ def _warn_conditioning(model: BeamModel) -> None:
             "theory='timoshenko', which is well conditioned",
             RuntimeWarning,
             stacklevel=3,
+        )
+
+
+def check_factor(lu) -> None:
+    """A clear error when the factorised operator overflowed (its matrices are finite)."""
+    if not np.isfinite(lu).all():
+        raise ValueError(
+            "the model's stiffness overflows when factorised: a section property is too "
+            "large for double precision (check the magnitudes and units of the stiffnesses, "
+            "e.g. N·m² not N·mm²)"
         )
 
 

@@ -502,6 +502,7 @@ class _Solver:
             diag = 2 * self.kl
             sigma = 1e-7 * math.sqrt(np.abs(K[:, diag]).max() / np.abs(M[:, diag]).max())
             lu, piv, info = bd.factor(sigma * sigma * M + sigma * C + K)
+        modal.check_factor(lu)
         if self.gamma is None:
             self.gamma = modal._frequency_scale(M, K, lu, piv)
         op = modal._ShiftInvert(M, C + sigma * M, lu, piv, sigma, self.gamma)
