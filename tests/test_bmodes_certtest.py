@@ -268,3 +268,27 @@ def test_pitch_turns_offsets_and_tip_body_with_the_section():
     a = fl.modes(fl.BeamModel(pitched), spin, n=8).omega
     b = fl.modes(fl.BeamModel(turned), spin, n=8).omega
     np.testing.assert_allclose(a, b, rtol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("row", "column", "value", "message"),
+    [
+        (9, 3, "abc", r"section 5 \(data row 5 of n_secs = 21\): mass_den must be a number"),
+        (9, 3, "-80.2", r"section 5 \(sec_loc 0.15789\): mass_den must be > 0, got -80.2"),
+        (9, 8, "0.0", r"section 5 \(sec_loc 0.15789\): tor_stff must be > 0"),
+        (9, None, None, r"section 5 .*: has 10 values, the 13 columns need cg_offst"),
+    ],
+)
+def test_a_damaged_section_file_names_the_section_and_column(tmp_path, row, column, value,
+                                                              message):  # fmt: skip
+    lines = (DATA / "blade_sec_props.dat").read_text().splitlines()
+    toks = lines[row].split()
+    if column is None:
+        toks = toks[:10]
+    else:
+        toks[column] = value
+    lines[row] = " ".join(toks)
+    (tmp_path / "blade_sec_props.dat").write_text("\n".join(lines) + "\n")
+    (tmp_path / "b.bmi").write_text(DECK1.read_text())
+    with pytest.raises(ValueError, match=message):
+        fl.load_study(tmp_path / "b.bmi")

@@ -215,20 +215,43 @@ def read_sec_props(path) -> dict:
         n = int(lines[1].split()[0])
     except (ValueError, IndexError):
         raise ValueError(f"{path}: line 2 must start with n_secs, reads {lines[1]!r}") from None
+    if n < 2:
+        raise ValueError(f"{path}: n_secs = {n}; a blade needs at least 2 sections (root, tip)")
     rows = []
-    for text in lines[4:]:
+    for k, text in enumerate(lines[4 : 4 + n]):
         toks = text.split()
-        if len(toks) < 13:
-            break
-        try:
-            rows.append([float(t.replace("d", "e").replace("D", "E")) for t in toks[:13]])
-        except ValueError:
-            break
+        where = f"{path}: section {k + 1} (data row {k + 1} of n_secs = {n})"
+        values = []
+        for c, name in enumerate(SEC_COLUMNS):
+            if c >= len(toks):
+                raise ValueError(
+                    f"{where}: has {len(toks)} values, the 13 columns need {name} and the "
+                    f"rest; line reads {text.strip()!r}"
+                )
+            try:
+                values.append(float(toks[c].replace("d", "e").replace("D", "E")))
+            except ValueError:
+                raise ValueError(f"{where}: {name} must be a number, got {toks[c]!r}") from None
+        rows.append(values)
     if len(rows) != n:
         raise ValueError(f"{path}: n_secs = {n} but {len(rows)} data rows follow")
     arr = np.array(rows)
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{path}: non-finite section properties")
+    bad = np.argwhere(~np.isfinite(arr))
+    if bad.size:
+        k, c = bad[0]
+        raise ValueError(
+            f"{path}: section {k + 1}: {SEC_COLUMNS[c]} must be finite, got {arr[k, c]}"
+        )
+    for name, strict in (("mass_den", True), ("flp_stff", True), ("edge_stff", True),
+                         ("tor_stff", True), ("axial_stff", True), ("flp_iner", False),
+                         ("edge_iner", False)):  # fmt: skip
+        col = arr[:, SEC_COLUMNS.index(name)]
+        wrong = np.flatnonzero(col <= 0 if strict else col < 0)
+        if wrong.size:
+            k = int(wrong[0])
+            sign = "> 0" if strict else ">= 0"
+            raise ValueError(f"{path}: section {k + 1} (sec_loc {arr[k, 0]:g}): {name} must be "
+                             f"{sign}, got {col[k]:g}")  # fmt: skip
     return {name: arr[:, k] for k, name in enumerate(SEC_COLUMNS)}
 
 
