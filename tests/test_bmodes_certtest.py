@@ -292,3 +292,11 @@ def test_a_damaged_section_file_names_the_section_and_column(tmp_path, row, colu
     (tmp_path / "b.bmi").write_text(DECK1.read_text())
     with pytest.raises(ValueError, match=message):
         fl.load_study(tmp_path / "b.bmi")
+
+
+def test_an_element_count_that_disagrees_with_its_boundaries_is_named(tmp_path):
+    (tmp_path / "blade_sec_props.dat").write_text((DATA / "blade_sec_props.dat").read_text())
+    deck = DECK1.read_text().replace("12        nselt", "11        nselt")
+    (tmp_path / "b.bmi").write_text(deck)
+    with pytest.raises(ValueError, match=r"nselt = 11 needs 12 el_loc values .* the line has 13"):
+        fl.load_study(tmp_path / "b.bmi")

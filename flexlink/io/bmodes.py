@@ -150,6 +150,14 @@ class _Lines:
         return x
 
 
+def _is_number(text: str) -> bool:
+    try:
+        float(text.replace("d", "e").replace("D", "E"))
+    except ValueError:
+        return False
+    return True
+
+
 def read_bmi(path) -> dict:
     """The values of a ``.bmi`` deck by their BModes names (and ``el_loc``, ``sec_props_file``)."""
     path = Path(path)
@@ -194,6 +202,17 @@ def read_bmi(path) -> dict:
         raise r.fail(f"nselt must be a whole number >= 1, got {n!r}", r.pos - 1)
     deck["nselt"] = int(n)
     r.comment()
+    k = r.pos
+    while k < len(r.lines) and not r.lines[k].strip():
+        k += 1
+    found = r.lines[k].split() if k < len(r.lines) else []
+    numeric = [t for t in found if _is_number(t)]
+    if len(numeric) != deck["nselt"] + 1 and len(numeric) == len(found):
+        raise r.fail(
+            f"nselt = {deck['nselt']} needs {deck['nselt'] + 1} el_loc values (the element "
+            f"boundaries), the line has {len(numeric)}",
+            k,
+        )
     toks = r.tokens(deck["nselt"] + 1, "el_loc")
     try:
         deck["el_loc"] = np.array([float(t) for t in toks])
