@@ -300,3 +300,14 @@ def test_an_element_count_that_disagrees_with_its_boundaries_is_named(tmp_path):
     (tmp_path / "b.bmi").write_text(deck)
     with pytest.raises(ValueError, match=r"nselt = 11 needs 12 el_loc values .* the line has 13"):
         fl.load_study(tmp_path / "b.bmi")
+
+
+def test_a_negative_multiplier_and_a_binary_deck_are_named(tmp_path):
+    (tmp_path / "blade_sec_props.dat").write_text((DATA / "blade_sec_props.dat").read_text())
+    deck = DECK1.read_text().replace("1.0       edge_stff_mult", "-1.0      edge_stff_mult")
+    (tmp_path / "m.bmi").write_text(deck)
+    with pytest.raises(ValueError, match=r"line 38: edge_stff_mult .* must be > 0, got -1.0"):
+        fl.load_study(tmp_path / "m.bmi")
+    (tmp_path / "bin.bmi").write_bytes(b"\x00\x01binary")
+    with pytest.raises(ValueError, match="not a text file"):
+        fl.load_study(tmp_path / "bin.bmi")

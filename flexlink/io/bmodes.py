@@ -100,9 +100,10 @@ def _strip_comment(line: str) -> str:
 class _Lines:
     def __init__(self, path: Path) -> None:
         self.path = path
-        self.lines = [
-            _strip_comment(s.rstrip("\r\n")) for s in path.read_text("latin-1").splitlines()
-        ]
+        raw = path.read_bytes()
+        if b"\0" in raw:
+            raise ValueError(f"{path}: not a text file (it holds NUL bytes); expected a deck")
+        self.lines = [_strip_comment(s.rstrip("\r\n")) for s in raw.decode("latin-1").splitlines()]
         self.pos = 0
 
     def fail(self, what: str, idx: int | None = None) -> ValueError:
@@ -195,6 +196,9 @@ def read_bmi(path) -> dict:
     r.comment()
     for name in SCALING:
         deck[name] = r.number(name)
+        if not name.endswith("offst_mult") and deck[name] <= 0:
+            raise r.fail(f"{name} scales a mass, inertia or stiffness: it must be > 0, "
+                         f"got {deck[name]!r}", r.pos - 1)  # fmt: skip
     r.comment()
     r.comment()
     n = r.number("nselt")
