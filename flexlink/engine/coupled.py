@@ -513,12 +513,12 @@ class _Stepper:
             if not math.isfinite(ratio):  # the iterate is not finite: no step can follow
                 self.nonfinite = True
                 break
-            if math.isfinite(last_ratio):
-                if (theta < 1.0 and theta / (1.0 - theta) * ratio <= 1.0) or (
-                    theta > 0.5 and ratio <= 1e3  # stalled at round-off
-                ):
-                    converged = True
-                    break
+            if math.isfinite(last_ratio) and (
+                (theta < 1.0 and theta / (1.0 - theta) * ratio <= 1.0)
+                or (theta > 0.5 and ratio <= 1e3)  # stalled at round-off
+            ):
+                converged = True
+                break
             last_ratio = ratio
         self.iterations += evaluations
         # keep the Jacobian while the iterations contract fast, with every joint free:
@@ -885,7 +885,10 @@ class CoupledIntegrator:
     @property
     def state(self) -> RobotState:
         """What a controller sees now: time, joints, each link's deformation and rate."""
-        return RobotState(self.t, self.q.copy(), self.v.copy(), dict(self.d), dict(self.d_dot),
+        return self._state_at(self.t)
+
+    def _state_at(self, t: float) -> RobotState:
+        return RobotState(t, self.q.copy(), self.v.copy(), dict(self.d), dict(self.d_dot),
                           {lk.name: lk.model for lk in self._links})  # fmt: skip
 
     def _source_torque(self, t: float) -> np.ndarray:
@@ -895,22 +898,21 @@ class CoupledIntegrator:
         elif kind == "time":
             tau = src(t)
         else:
-            state = RobotState(t, self.q.copy(), self.v.copy(), dict(self.d), dict(self.d_dot),
-                               {lk.name: lk.model for lk in self._links})  # fmt: skip
-            tau = src(t, state)
+            tau = src(t, self._state_at(t))
         return _torque_vector(tau, nv, lambda: f"torques at t = {t:g} s")
 
-    def _record(self, kins) -> None:
-        out = self._out
-        out["t"].append(self.t)
-        out["q"].append(self.q)
-        out["v"].append(self.v)
-        out["a"].append(self.a)
-        out["tau"].append(self.tau)
+    def _record(self, kins, out=None, out_d=None, out_kin=None) -> None:
+        """Append the current state (and the links' kinematics ``kins``) to the outputs."""
+        out = self._out if out is None else out
+        out_d = self._out_d if out_d is None else out_d
+        out_kin = self._out_kin if out_kin is None else out_kin
+        for key, val in (("t", self.t), ("q", self.q), ("v", self.v), ("a", self.a),
+                         ("tau", self.tau)):  # fmt: skip
+            out[key].append(val)
         for j, L in enumerate(self._links):
             nm = L.name
-            self._out_d[nm].append([self.d[nm], self.d_dot[nm], self.d_ddot[nm]])
-            self._out_kin[nm].append(kins[j])
+            out_d[nm].append([self.d[nm], self.d_dot[nm], self.d_ddot[nm]])
+            out_kin[nm].append(kins[j])
 
     # -------------------------------------------------------------- stepping
     def step(self, torques=None, *, dt: float | None = None):
@@ -1046,18 +1048,13 @@ class CoupledIntegrator:
         from .torques import rigid_model
 
         pin, model, robot = self._pin, self._model, self.robot
-        out = dict(self._out)
-        out_d = {k: list(x) for k, x in self._out_d.items()}
-        out_kin = {k: list(x) for k, x in self._out_kin.items()}
-        if out["t"][-1] != self.t:  # the last step when output_every skipped it
+        out = self._out
+        out_d, out_kin = self._out_d, self._out_kin
+        if out["t"][-1] != self.t:  # the last step when output_every skipped it: on copies
             out = {k: list(x) for k, x in out.items()}
-            for key, val in (("t", self.t), ("q", self.q), ("v", self.v), ("a", self.a),
-                             ("tau", self.tau)):  # fmt: skip
-                out[key].append(val)
-            for j, L in enumerate(self._links):
-                nm = L.name
-                out_d[nm].append([self.d[nm], self.d_dot[nm], self.d_ddot[nm]])
-                out_kin[nm].append(self._last_kins[j])
+            out_d = {k: list(x) for k, x in out_d.items()}
+            out_kin = {k: list(x) for k, x in out_kin.items()}
+            self._record(self._last_kins, out, out_d, out_kin)
         status = status or self.status  # "running": it may be stepped on
         message = message or self._message
         T = np.array(out["t"])
