@@ -143,7 +143,7 @@ class _Lines:
     def number(self, name: str) -> float:
         tok = self.tokens(1, name)[0]
         try:
-            x = float(tok.strip("'\"").replace("d", "e").replace("D", "E"))
+            x = _fortran_float(tok.strip("'\""))
         except ValueError:
             raise self.fail(f"{name} must be a number, got {tok!r}", self.pos - 1) from None
         if not math.isfinite(x):
@@ -151,9 +151,14 @@ class _Lines:
         return x
 
 
+def _fortran_float(text: str) -> float:
+    """A number as Fortran writes it (``1.5d3`` as well as ``1.5e3``); ValueError if not one."""
+    return float(text.replace("d", "e").replace("D", "E"))
+
+
 def _is_number(text: str) -> bool:
     try:
-        float(text.replace("d", "e").replace("D", "E"))
+        _fortran_float(text)
     except ValueError:
         return False
     return True
@@ -252,7 +257,7 @@ def read_sec_props(path) -> dict:
                     f"rest; line reads {text.strip()!r}"
                 )
             try:
-                values.append(float(toks[c].replace("d", "e").replace("D", "E")))
+                values.append(_fortran_float(toks[c]))
             except ValueError:
                 raise ValueError(f"{where}: {name} must be a number, got {toks[c]!r}") from None
         rows.append(values)
