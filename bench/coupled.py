@@ -24,17 +24,22 @@ import numpy as np
 import flexlink as fl
 
 
-def main() -> None:
+def _arm(n_el: int):
+    """The shipped planar arm with its forearm at ``n_el`` elements."""
     robot = fl.robots.load("planar_two_link")
     spec = dict(robot.link("forearm").info["spec"])
-    spec["n_elements"] = 10
-    robot = fl.FlexibleRobot.from_urdf(
+    spec["n_elements"] = n_el
+    return fl.FlexibleRobot.from_urdf(
         fl.robots.directory() / "planar_two_link.urdf", [spec], name="planar_two_link"
     )
 
-    def tau(t):
-        return np.array([0.6 * np.sin(2.0 * t), 0.15 * np.cos(3.0 * t)])
 
+def _tau(t):
+    return np.array([0.6 * math.sin(2.0 * t), 0.15 * math.cos(3.0 * t)])
+
+
+def main() -> None:
+    robot, tau = _arm(10), _tau
     t_end, dt = 1.0, 1e-3
     fl.simulate_robot(robot, t_end=0.02, dt=dt, torques=tau)  # warm the caches
     from flexlink.engine import coupled
@@ -82,10 +87,6 @@ def main() -> None:
 
 # ---------------------------------------------------------------- Exudyn
 ARM = dict(L1=0.5, L2=0.8, E=70e9, b=0.004, h=0.02, rho=2700.0, G=26e9)
-
-
-def _tau(t):
-    return np.array([0.6 * math.sin(2.0 * t), 0.15 * math.cos(3.0 * t)])
 
 
 def exudyn_arm(n_el: int, dt: float, t_end: float = 1.0):
@@ -159,12 +160,7 @@ def exudyn_arm(n_el: int, dt: float, t_end: float = 1.0):
 
 def flexlink_arm(n_el: int, dt: float, t_end: float = 1.0):
     """The same arm in flexlink without gravity: (wall s, q1, q2, tip v)."""
-    robot = fl.robots.load("planar_two_link")
-    spec = dict(robot.link("forearm").info["spec"])
-    spec["n_elements"] = n_el
-    robot = fl.FlexibleRobot.from_urdf(
-        fl.robots.directory() / "planar_two_link.urdf", [spec], name="planar_two_link"
-    )
+    robot = _arm(n_el)
     robot.model.gravity.linear[:] = 0.0
     t0 = time.perf_counter()
     res = fl.simulate_robot(robot, t_end=t_end, dt=dt, torques=_tau)
