@@ -26,3 +26,38 @@ def paper_section():
 def axis_45(speed):
     """The paper's rotation axis at 45° in the x–y plane (Sec. 5.2)."""
     return np.array([speed * np.cos(np.pi / 4), speed * np.sin(np.pi / 4), 0.0])
+
+
+# ------------------------------------------------------------------ Pinocchio layer
+@pytest.fixture(scope="module")
+def ur5():
+    """The UR5 of example-robot-data 6.0.0 (pinocchio imported only when asked for)."""
+    pin = pytest.importorskip("pinocchio")
+    from flexlink.engine import example_robot_urdf
+
+    return pin.buildModelFromUrdf(str(example_robot_urdf("ur5")))
+
+
+@pytest.fixture(scope="module")
+def ur5_ff():
+    """The UR5 on a free-flyer base: nq = 13, nv = 12 (a quaternion)."""
+    pin = pytest.importorskip("pinocchio")
+    from flexlink.engine import example_robot_urdf
+
+    return pin.buildModelFromUrdf(str(example_robot_urdf("ur5")), pin.JointModelFreeFlyer())
+
+
+def planar_arm(E=70e9, n_elements=8, **extra):
+    """The shipped planar two-link URDF with a table-defined forearm of modulus ``E``
+    (a 20 x 4 mm aluminium strip at 70 GPa) and an offset payload."""
+    urdf = fl.robots.directory() / "planar_two_link.urdf"
+    spec = dict(
+        name="forearm", frame="forearm", replaces="forearm", theory="euler-bernoulli",
+        n_elements=n_elements,
+        table=dict(station=[0.0, 0.8], EA=E * 8e-5, EI_y=E * 2.667e-9, EI_z=E * 1.067e-10,
+                   rhoA=0.216, rhoI_y=0.0, rhoI_z=0.0),
+        payload=dict(mass=0.2, offset=[0.01, 0.005, 0.0],
+                     inertia=[[2e-5, 0, 0], [0, 3e-5, 0], [0, 0, 4e-5]]),
+        **extra,
+    )  # fmt: skip
+    return fl.FlexibleRobot.from_urdf(urdf, [spec])

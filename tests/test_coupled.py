@@ -7,6 +7,7 @@ free hub computed from the beam's fields, and errors that name the item.
 
 import numpy as np
 import pytest
+from conftest import planar_arm
 
 import flexlink as fl
 
@@ -30,17 +31,7 @@ def test_every_joint_prescribed_equals_the_one_way_run():
 
 
 def _stiff_arm():
-    urdf = fl.robots.directory() / "planar_two_link.urdf"
-    E = 70e9 * 1e6
-    spec = dict(
-        name="forearm", frame="forearm", replaces="forearm", theory="euler-bernoulli",
-        n_elements=6,
-        table=dict(station=[0.0, 0.8], EA=E * 8e-5, EI_y=E * 2.667e-9, EI_z=E * 1.067e-10,
-                   rhoA=0.216, rhoI_y=0.0, rhoI_z=0.0),
-        payload=dict(mass=0.2, offset=[0.01, 0.005, 0.0],
-                     inertia=[[2e-5, 0, 0], [0, 3e-5, 0], [0, 0, 4e-5]]),
-    )  # fmt: skip
-    return fl.FlexibleRobot.from_urdf(urdf, [spec])
+    return planar_arm(E=70e9 * 1e6, n_elements=6)
 
 
 def test_rigid_limit_equals_the_forward_dynamics_of_the_rigid_model():

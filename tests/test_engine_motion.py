@@ -24,7 +24,7 @@ pin = pytest.importorskip(
 )
 
 import flexlink as fl  # noqa: E402
-from flexlink.engine import _pin, example_robot_urdf  # noqa: E402
+from flexlink.engine import _pin  # noqa: E402
 
 #: Steps of the differences, s. First differences: truncation h²/6 |x'''| ≈ 1e-10,
 #: round-off ε/h ≈ 1e-11. Second difference: h = 1e-4, truncation h²/12 |p''''| ≈ 1e-9,
@@ -32,16 +32,6 @@ from flexlink.engine import _pin, example_robot_urdf  # noqa: E402
 H1, H2 = 1e-5, 1e-4
 #: Tolerances (SI): 1e3 × the first-difference budget, ~25 × the second one.
 TOL1, TOL2 = 1e-6, 1e-6 * 1e3
-
-
-@pytest.fixture(scope="module")
-def ur5():
-    return pin.buildModelFromUrdf(str(example_robot_urdf("ur5")))
-
-
-@pytest.fixture(scope="module")
-def ur5_ff():
-    return pin.buildModelFromUrdf(str(example_robot_urdf("ur5")), pin.JointModelFreeFlyer())
 
 
 def _trajectory(model):

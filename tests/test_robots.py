@@ -10,6 +10,7 @@ import textwrap
 
 import numpy as np
 import pytest
+from conftest import planar_arm
 
 import flexlink as fl
 
@@ -78,20 +79,6 @@ def test_a_horizontal_link_on_a_motionless_arm_oscillates_about_its_static_sag()
     np.testing.assert_allclose(still.responses["beam"].tip("w"), -sag, rtol=1e-9)
 
 
-def _two_link(E=70e9, **extra):
-    urdf = fl.robots.directory() / "planar_two_link.urdf"
-    spec = dict(
-        name="forearm", frame="forearm", replaces="forearm", theory="euler-bernoulli",
-        n_elements=8,
-        table=dict(station=[0.0, 0.8], EA=E * 8e-5, EI_y=E * 2.667e-9, EI_z=E * 1.067e-10,
-                   rhoA=0.216, rhoI_y=0.0, rhoI_z=0.0),
-        payload=dict(mass=0.2, offset=[0.01, 0.005, 0.0],
-                     inertia=[[2e-5, 0, 0], [0, 3e-5, 0], [0, 0, 4e-5]]),
-        **extra,
-    )  # fmt: skip
-    return fl.FlexibleRobot.from_urdf(urdf, [spec])
-
-
 def test_rigid_limit_torques_equal_rnea_of_the_rigid_model():
     # Oracle: Pinocchio's rnea on the model with the beam and its payload appended as
     # one rigid body. A beam 1e6 times stiffer than aluminium follows its support
@@ -99,7 +86,7 @@ def test_rigid_limit_torques_equal_rnea_of_the_rigid_model():
     # torques (measured), so 1e-6. Its modes have ωh ≫ 1 at this dt; the average-
     # acceleration rule would keep their start-up oscillation (spectral radius 1), so
     # the run uses generalised-α with ρ∞ = 0, which removes it in one step.
-    robot = _two_link(E=70e9 * 1e6)
+    robot = planar_arm(E=70e9 * 1e6)
     traj = fl.JointTrajectory.point_to_point(robot.model, [0.0, 0.2], [1.0, -0.8], 1.0)
     res = fl.simulate_robot(robot, traj, t_end=1.2, dt=1e-3, output_every=20,
                             scheme=fl.GeneralizedAlpha(0.0))  # fmt: skip
@@ -113,7 +100,7 @@ def test_flexible_torques_differ_by_the_torque_of_the_elastic_wrench():
     # exert as a rigid body, −(I a + v ×* I v) by Newton–Euler in b (a with gravity),
     # with I built here from the rod (ρA L at L/2, (ρA L³/3) about y and z) and the
     # payload; J the parent joint's Jacobian (Pinocchio). Round-off only: 1e-9.
-    robot = _two_link()
+    robot = planar_arm()
     traj = fl.JointTrajectory.point_to_point(robot.model, [0.0, 0.2], [1.0, -0.8], 0.6)
     res = fl.simulate_robot(robot, traj, t_end=0.8, dt=1e-3, output_every=25)
     assert np.abs(res.elastic_torques).max() > 1e-3 * np.abs(res.torques_rigid).max()

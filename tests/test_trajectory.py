@@ -22,7 +22,6 @@ pin = pytest.importorskip(
 )
 
 import flexlink as fl  # noqa: E402
-from flexlink.engine import example_robot_urdf  # noqa: E402
 
 #: Step of the central differences, s. Truncation ``h²/6 |q'''|`` ≲ 1e-10 · |jerk|
 #: (jerks here ≲ 1e3 rad/s³), round-off ``ε |q| / h`` ≈ 1e-11 (1e-10 with the
@@ -30,17 +29,6 @@ from flexlink.engine import example_robot_urdf  # noqa: E402
 H = 1e-5
 #: Tolerance of v and a against the differences (rad/s, rad/s²): 1e3 × the error budget.
 TOL = 1e-6
-
-
-@pytest.fixture(scope="module")
-def ur5():
-    return pin.buildModelFromUrdf(str(example_robot_urdf("ur5")))
-
-
-@pytest.fixture(scope="module")
-def ur5_ff():
-    """The UR5 on a free-flyer base: nq = 13, nv = 12 (a quaternion)."""
-    return pin.buildModelFromUrdf(str(example_robot_urdf("ur5")), pin.JointModelFreeFlyer())
 
 
 def _ends(model):
