@@ -742,15 +742,10 @@ class CoupledIntegrator:
         max_iterations: int = 12,
     ) -> None:
         from .motion import PinocchioMotion
-        from .robot import FlexibleRobot
+        from .robot import check_robot
         from .simulate import _frozen_downstream, _with_tip_body
 
-        if not isinstance(robot, FlexibleRobot):
-            raise ValueError(f"robot must be a flexlink FlexibleRobot, got {type(robot).__name__}")
-        if not robot.links:
-            raise ValueError(
-                f"robot {robot.name!r} has no flexible links: nothing for flexlink to run"
-            )
+        check_robot(robot)
         pin = self._pin = pinocchio()
         self.robot = robot
         model = self._model = robot.model

@@ -508,3 +508,12 @@ def _build_link(model, spec: dict, where: str) -> FlexibleLink:
         payload=payload,
         info={"spec": spec},
     )
+
+
+def check_robot(robot) -> FlexibleRobot:
+    """``robot``, after checking that it is a FlexibleRobot with a flexible link to run."""
+    if not isinstance(robot, FlexibleRobot):
+        raise ValueError(f"robot must be a flexlink FlexibleRobot, got {type(robot).__name__}")
+    if not robot.links:
+        raise ValueError(f"robot {robot.name!r} has no flexible links: nothing for flexlink to run")
+    return robot

@@ -39,7 +39,7 @@ from ..motion import Motion
 from ..transient.integrator import simulate
 from ..transient.response import Response, SimulationError
 from ._pin import pinocchio
-from .robot import FlexibleRobot, frame_id
+from .robot import FlexibleRobot, check_robot, frame_id
 from .torques import external_forces, rigid_model
 
 
@@ -405,10 +405,7 @@ def simulate_robot(
     """
     from .motion import PinocchioMotion
 
-    if not isinstance(robot, FlexibleRobot):
-        raise ValueError(f"robot must be a flexlink FlexibleRobot, got {type(robot).__name__}")
-    if not robot.links:
-        raise ValueError(f"robot {robot.name!r} has no flexible links: nothing for flexlink to run")
+    check_robot(robot)
     if free is not None and torques is None:
         raise ValueError("free names joints driven by torques: give torques= as well")
     if torques is not None or free is not None:
