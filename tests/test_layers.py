@@ -33,7 +33,7 @@ RANKS = {
     "__init__": 6,
 }
 #: Third-party libraries only one adapter may import.
-ONLY_IN = {"pinocchio": "engine", "meshcat": "viewer"}
+ONLY_IN = {"pinocchio": "engine", "numba": "engine", "meshcat": "viewer"}
 
 
 def _part(path: Path) -> str:
@@ -93,10 +93,10 @@ def test_every_part_has_a_rank():
     assert parts <= set(RANKS), parts - set(RANKS)
 
 
-def test_import_flexlink_needs_neither_pinocchio_nor_meshcat():
+def test_import_flexlink_needs_no_adapter_library():
     code = (
         "import sys, flexlink; "
-        "bad = [m for m in ('pinocchio', 'meshcat', 'matplotlib') if m in sys.modules]; "
+        "bad = [m for m in ('pinocchio', 'numba', 'meshcat', 'matplotlib') if m in sys.modules]; "
         "print(bad); sys.exit(1 if bad else 0)"
     )
     done = subprocess.run(

@@ -83,6 +83,8 @@ class CoupledKernel:
 
     def __init__(self, aug, links, free_idx, pres_idx, tol, max_it) -> None:
         pin = pinocchio()
+        from . import compiled  # numba, the engine extra: imported with the first kernel
+
         self.pin, self.aug = pin, aug
         self.model = model = aug.model
         self.nv_aug = model.nv
@@ -93,6 +95,9 @@ class CoupledKernel:
         for _ in range(model.njoints):
             self.fext.append(pin.Force.Zero())
         self.links = links
+        # each link's residual in one compiled pass (without numba: the numpy path)
+        self.fn = compiled
+        self.compiled = [compiled.LinkData(L) for L in links]
         # the links downstream first (for the elimination), and who carries whom
         depth = {L.name: _depth(model, L.joint) for L in links}
         self.order = sorted(range(len(links)), key=lambda k: -depth[links[k].name])
@@ -184,8 +189,17 @@ class CoupledKernel:
             for f in self.fsum.values():
                 f[:] = 0.0
         kins, R_bs, pre = [], [], []
-        for L in links:
+        for L, fast in zip(links, self.compiled, strict=True):
             kin = self._kinematics(L)
+            if not derivatives:
+                R_b, wrench = fast.residual(kin, ds[L.name], dds[L.name], ddds[L.name])
+                if L.modal is not None:
+                    Um, Dm = L.modal
+                    R_b += Um @ (Dm * (dds[L.name] @ Um))
+                self._load_support(L, wrench)
+                kins.append(kin)
+                R_bs.append(R_b if need_rows else None)
+                continue
             wx, wy, wz = kin[3], kin[4], kin[5]
             A = kin[6:9] - kin[12:15]
             q16 = np.array([1.0, wx, wy, wz, kin[9], kin[10], kin[11], wx * wx, wy * wy,
@@ -451,12 +465,31 @@ class CoupledKernel:
         else:
             self.A_inv = np.zeros((0, 0))
         self.dkins = dkins
+        self._iteration_arrays()
         # for prescribed joints: their torque's change along u and the wrenches
         if self.pres.size:
             rows = self.robot_v[self.pres]
             self.P_u = dtau_du[rows]
             self.P_w = [Ju[k][rows] for k in range(len(links))]
         self.jacobians += 1
+
+    def _iteration_arrays(self) -> None:
+        """What each Newton iteration reads, laid out once per Jacobian for the compiled
+        per-link functions: each link's transform (``g`` or an empty stand-in), its
+        ``W_d`` contiguous, the robot rows' ``J_u``, the kinematics' change along ``u``."""
+        rows = self.robot_v[self.free]
+        self.it_T, self.it_Wd, self.it_Ju, self.it_dkin = [], [], [], []
+        for k in range(len(self.links)):
+            T = self.T.get(k)
+            if T is None:
+                self.it_T.append((False, _NO_G, _NO_GIDX, _NO_S))
+            else:
+                self.it_T.append((True, np.ascontiguousarray(T.g), T.gidx.astype(np.int64),
+                                  np.asarray(T.s_nodes, dtype=np.int64)))  # fmt: skip
+            self.it_Wd.append(np.ascontiguousarray(self.Wd[k]))
+            self.it_Ju.append(self.Ju[k][rows] if self.nF else None)
+            self.it_dkin.append(np.ascontiguousarray(self.dkins[k][:, self.u_aug]))
+        self.it_SZ = [np.ascontiguousarray(self.SZ[k]) for k in range(len(self.links))]
 
     def full_jacobian(self) -> np.ndarray:
         """The Jacobian of the last :meth:`jacobian`, whole and in the model's coordinates:
@@ -568,7 +601,9 @@ class CoupledKernel:
     def _iterate(self, q_n, U0, V0, cd, cv, base, start, tau, imposed, rebuild):
         pin, model = self.pin, self.aug.robot.model
         links, free, nF, tol, N = self.links, self.free, self.nF, self.tol, self.N
-        vdot, ddds = start[0].copy(), dict(start[1])
+        fn = self.fn
+        vdot = start[0].copy()
+        ddds = {nm: np.array(x, dtype=float) for nm, x in start[1].items()}  # updated in place
         names = [L.name for L in links]
         slopes = np.array([[cd], [cv]])
 
@@ -585,6 +620,10 @@ class CoupledKernel:
         converged, evaluations, theta = False, 0, 0.0
         last_ratio, size = math.inf, 0.0
         du = np.zeros(N)
+        ys = [np.empty(L.n) for L in links]
+        om0 = [np.empty(6) for _ in links]
+        work = [(np.empty(L.n), np.empty(L.n)) for L in links]
+        rhs = np.zeros(N)
         while evaluations < self.max_it:
             q, v, ds, dds = state(vdot, ddds)
             derive = rebuild and evaluations == 0
@@ -596,45 +635,39 @@ class CoupledKernel:
                 self.jacobian(ds, dds, ddds, kins, pre, cd, cv)
                 self.jac_key = (cd, cv)
             evaluations += 1
-            # eliminate the beams, downstream first
-            ys, om0 = {}, {}
-            rk = {k: (self.T[k].apply_t(R_bs[k]) if k in self.T else R_bs[k])
-                  for k in range(len(links))}  # fmt: skip
+            # eliminate the beams, downstream first (in their Cartesian axial coordinates)
+            for k, (has_T, g, gidx, s_nodes) in enumerate(self.it_T):
+                if has_T:
+                    fn.axial_apply_t(R_bs[k], g, gidx, s_nodes, ys[k])
+                else:
+                    ys[k][:] = R_bs[k]
             for k in self.order:
-                L = links[k]
                 lu, piv = self.lus[k]
-                y, _ = _dgbtrs(lu, L.kl, L.kl, rk[k], piv)
-                ys[k] = y
-                om0[k] = -self.Wd[k] @ y
+                fn.eliminate(ys[k], lu, piv, links[k].kl, self.it_Wd[k], om0[k])
                 for (c, kk), Uck in self.U.items():
                     if kk == k:
-                        rk[c] = rk[c] + Uck @ om0[k]
-            rhs = np.zeros(N)
+                        ys[c] += Uck @ om0[k]  # c is eliminated after k
             if nF:
-                rhs[:nF] = (tau - tau_need)[free]
-                rows = self.robot_v[free]
+                r = (tau - tau_need)[free]
                 for k in range(len(links)):
-                    rhs[:nF] -= self.Ju[k][rows] @ om0[k]
+                    r -= self.it_Ju[k] @ om0[k]
+                rhs[:nF] = r
             at = nF
             for k in self.carriers:
                 rhs[at : at + 6] = -(self.Gn[k] @ ys[k])  # ë = G d̈: the held G
                 at += 6
-            du = self.A_inv @ rhs if N else du
+            if N:
+                du = self.A_inv @ rhs
             scale = max(_amax(vdot), 1.0)
             size = _amax(du[:nF]) if nF else 0.0
             if nF:
                 vdot[free] += du[:nF]
             ratio = size / (tol * scale)
-            deltas = {}
             for k, L in enumerate(links):
-                delta = -(ys[k] + self.SZ[k] @ du) if N else -ys[k]
-                if k in self.T:
-                    delta = self.T[k].apply(delta)
-                deltas[k] = delta
-                x = ddds[L.name] + delta
-                ddds[L.name] = x
-                a_scale = _amax(x) + scale * L.length + 9.81
-                ratio = max(ratio, _amax(delta) / (tol * a_scale))
+                has_T, g, gidx, s_nodes = self.it_T[k]
+                big, top = fn.update(ys[k], self.it_SZ[k], du, has_T, g, gidx, s_nodes,
+                                     ddds[L.name], *work[k])  # fmt: skip
+                ratio = max(ratio, big / (tol * (top + scale * L.length + 9.81)))
             if math.isfinite(last_ratio):
                 theta = ratio / last_ratio
             if DEBUG:
@@ -664,7 +697,7 @@ class CoupledKernel:
             tau_full[self.pres] = tau_need[self.pres]
         else:
             tau_full = tau.copy()
-            kins = [kin + self.dkins[k][:, self.u_aug] @ du for k, kin in enumerate(kins)]
+            kins = [kin + self.it_dkin[k] @ du for k, kin in enumerate(kins)]
         out = vdot, ddds, q, v, ds, dds, tau_full, kins
         if not converged:
             self.last_size, self.last_iterate = size, out
@@ -735,6 +768,9 @@ def step_coefficients(h, am, af, gam, beta) -> np.ndarray:
 
 
 DEBUG = False
+
+#: A link without ``T₃ + T₄`` has no axial transform: stand-ins of the compiled functions' types.
+_NO_G, _NO_GIDX, _NO_S = np.zeros((1, 1)), np.zeros((1, 1), dtype=np.int64), np.zeros(1, np.int64)
 
 #: A free joint's own inertia this many times its effective one (the beams' Schur
 #: complement over a step) makes it a light joint (:attr:`CoupledKernel.light`).

@@ -120,6 +120,7 @@ class LinkBlock:
         hinge = model.hinge_damping_band
         self.hinge_c = None if hinge is None else np.asarray(hinge)
         self.hinge_ct = None if hinge is None else np.ascontiguousarray(self.hinge_c.T)
+        self.hinge_rows = None if hinge is None else _rowband(self.hinge_c)  # row-oriented
         self.pad = np.zeros((n + 2 * self.kl, 2))
         self.window = sliding_window_view(self.pad, (2 * self.kl + 1, 2))[:, 0]  # (n, 2kl+1, 2)
         # where the root hangs in the augmented model: b in the joint j

@@ -1,0 +1,520 @@
+"""One flexible link's residual in one compiled pass: the beam rows and the wrench on its
+support, the arithmetic of :meth:`CoupledKernel.residual` without derivatives.
+
+A coupled step evaluates each link's residual two or three times, and each evaluation
+is a few hundred numpy operations on arrays of tens of numbers (the band products of
+the components, the wrench's bilinear forms, ``T₃ + T₄``'s nested integrals, the
+quartic bending's gradient), where the call overhead, not the arithmetic, sets the
+time. :func:`link_residual` does the same arithmetic in one function compiled by
+numba (the ``engine`` extra), on the same precomputed data
+(:class:`~.link_block.LinkBlock`, :class:`~flexlink.analysis.foreshortening.ForeshorteningInertia`,
+:class:`~flexlink.fe.curvature.QuarticBending`): the numpy path stays the reference
+(and what the Jacobian's derivatives use), and ``tests/engine/test_compiled.py``
+holds the two to each other.
+
+Functions are compiled once per machine (numba's cache, beside this file or in the
+user's cache folder) on the first coupled run.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+try:
+    import numba
+except ImportError as exc:  # pragma: no cover - the engine extra installs it
+    raise ImportError(
+        "flexlink's coupled runs need numba: install the engine extra, pip install "
+        f'"flexlink[engine]" (numba==0.68.1) ({exc})'
+    ) from exc
+
+__all__ = ["LinkData", "link_residual"]
+
+
+def _njit(fn):
+    return numba.njit(cache=True, nogil=True)(fn)
+
+
+class LinkData:
+    """The constant arrays of one link that :func:`link_residual` reads, gathered once.
+
+    Parameters
+    ----------
+    L : LinkBlock
+        The link's block (its ``fore`` and ``quartic`` may be None: no ``T₃ + T₄``).
+    """
+
+    def __init__(self, L) -> None:
+        f64 = np.float64
+        self.n, self.kl = L.n, L.kl
+        self.rows = np.ascontiguousarray(L.rows, dtype=f64)  # (n, nu, 2kl+1)
+        self.coef_map = np.ascontiguousarray(L.coef_map, dtype=f64)  # (2nu, 16)
+        self.load_rows = np.ascontiguousarray(L.load_rows, dtype=f64)  # (16, n)
+        a_R, b_R = L.damping if L.damping is not None else (0.0, 0.0)
+        self.rayleigh = np.array([a_R, b_R], dtype=f64)
+        self.elastic = int(L.elastic)
+        self.has_hinge = L.hinge_rows is not None
+        self.hinge_rows = L.hinge_rows if self.has_hinge else np.zeros((L.n, 2 * L.kl + 1))
+        self.lin = np.ascontiguousarray(L.lin, dtype=f64)  # (12, n)
+        self.quad_bands = np.ascontiguousarray(L.quad_bands, dtype=f64)  # (12, n(2kl+1))
+        bi = L.inertia
+        self.inert = np.array([bi.mass, *L.S0, *L.J0], dtype=f64)  # m, S0 (3), J0 (6)
+        F, Qb = L.fore, L.quartic
+        self.full = F is not None
+        if F is None:  # placeholders of the right rank, never read
+            z3, z2, zi = np.zeros((1, 1, 1)), np.zeros((1, 1)), np.zeros((1, 1), dtype=np.int64)
+            self.S, self.Wn, self.gidx, self.m_el, self.Nc = z3, z3, zi, z2, np.zeros((3, 1))
+            self.m_tip, self.nq, self.Q = 0.0, 1, 1
+            self.qs = (z3, z3, z3, z3, z2, z2, z2)
+            self.idx = zi
+        else:
+            self.S = np.ascontiguousarray(F.S, dtype=f64)  # (n_el, K, e)
+            self.Wn = np.ascontiguousarray(F.Wn, dtype=f64)  # (n_el, nq + 1, Q)
+            self.gidx = np.ascontiguousarray(F.gidx, dtype=np.int64)  # n: a clamped DOF
+            self.m_el = np.ascontiguousarray(F.m_el, dtype=f64)
+            self.Nc = np.ascontiguousarray(F.Nc if F.has_tip else np.zeros((3, F.S.shape[2])))
+            self.m_tip = float(F.m_tip) if F.has_tip else 0.0
+            self.nq, self.Q = int(F.nq), int(F.Q)
+            self.qs = tuple(
+                np.ascontiguousarray(a, dtype=f64)
+                for a in (Qb.slope_v, Qb.slope_w, Qb.curv_v, Qb.curv_w, Qb.root_v, Qb.root_w, Qb.W)
+            )
+            self.idx = np.ascontiguousarray(Qb.idx, dtype=np.int64)  # −1: a clamped DOF
+        self.has_tip = F is not None and F.has_tip
+        # work arrays, reused
+        self.out_r = np.zeros(L.n)
+        self.out_w = np.zeros(6)
+
+    def residual(self, kin, d, dd, ddd):
+        """``(R_b (n,), w (6,))`` at one iterate: :func:`link_residual` on this link."""
+        link_residual(
+            kin, d, dd, ddd, self.rows, self.coef_map, self.load_rows, self.rayleigh,
+            self.elastic, self.hinge_rows, self.has_hinge, self.lin, self.quad_bands,
+            self.inert, self.full, self.S, self.Wn, self.gidx, self.m_el, self.Nc, self.m_tip,
+            self.has_tip, self.nq, self.Q, *self.qs, self.idx, self.out_r, self.out_w,
+        )  # fmt: skip
+        return self.out_r.copy(), self.out_w.copy()
+
+
+@_njit
+def _q16(kin, out):
+    """The 16 motion scalars ``[1, ω, α, ω², ωᵢωⱼ, Ā − g]`` of 15 kinematics numbers."""
+    wx, wy, wz = kin[3], kin[4], kin[5]
+    out[0] = 1.0
+    out[1], out[2], out[3] = wx, wy, wz
+    out[4], out[5], out[6] = kin[9], kin[10], kin[11]
+    out[7], out[8], out[9] = wx * wx, wy * wy, wz * wz
+    out[10], out[11], out[12] = wx * wy, wx * wz, wy * wz
+    out[13], out[14], out[15] = kin[6] - kin[12], kin[7] - kin[13], kin[8] - kin[14]
+
+
+@_njit
+def _t2_rows(q16, d, dd, ddd, rows, coef_map, load_rows, rayleigh, elastic, hinge_rows,
+             has_hinge, out):  # fmt: skip
+    """``M d̈ + K(q16) d + C(q16) ḋ − F(q16)`` (+ a hinge's dampers) into ``out``."""
+    n, nu, width = rows.shape
+    kl = (width - 1) // 2
+    coef = coef_map @ q16
+    coef[nu] += rayleigh[0]
+    coef[nu + elastic] += rayleigh[1]
+    for i in range(n):
+        acc = 0.0
+        for k in range(16):
+            acc -= q16[k] * load_rows[k, i]
+        lo = max(0, kl - i)
+        hi = min(width, n + kl - i)
+        for c in range(nu):
+            kc, cc = coef[c], coef[nu + c]
+            mc = 1.0 if c == 0 else 0.0
+            if kc == 0.0 and cc == 0.0 and mc == 0.0:
+                continue
+            s = 0.0
+            for j in range(lo, hi):
+                m = i + j - kl
+                s += rows[i, c, j] * (kc * d[m] + cc * dd[m] + mc * ddd[m])
+            acc += s
+        if has_hinge:
+            for j in range(lo, hi):
+                acc += hinge_rows[i, j] * dd[i + j - kl]
+        out[i] = acc
+
+
+@_njit
+def _t2_wrench(kin, d, dd, ddd, lin, quad_bands, inert, kl, out):
+    """The ``T₂`` wrench ``[f, n]`` on the support (:func:`~.link_block.wrench_of`)."""
+    n = d.shape[0]
+    width = 2 * kl + 1
+    # the bilinear forms (d, d), (ḋ, d), (d̈, d), (ḋ, ḋ) of the 12 quadratic parts
+    P = np.zeros((n * width, 4))
+    for i in range(n):
+        for j in range(width):
+            m = i + j - kl
+            if 0 <= m < n:
+                r = i * width + j
+                P[r, 0] = d[m] * d[i]
+                P[r, 1] = dd[m] * d[i]
+                P[r, 2] = ddd[m] * d[i]
+                P[r, 3] = dd[m] * dd[i]
+    qf = quad_bands @ P  # (12, 4)
+    X3 = np.empty((n, 3))
+    X3[:, 0], X3[:, 1], X3[:, 2] = d, dd, ddd
+    lin3 = lin @ X3  # (12, 3)
+    m = inert[0]
+    Sx = inert[1] + lin3[0, 0] + 0.5 * qf[0, 0]
+    Sy = inert[2] + lin3[1, 0] + 0.5 * qf[1, 0]
+    Sz = inert[3] + lin3[2, 0] + 0.5 * qf[2, 0]
+    sx, sy, sz = lin3[0, 1] + qf[0, 1], lin3[1, 1] + qf[1, 1], lin3[2, 1] + qf[2, 1]
+    ssx = lin3[0, 2] + qf[0, 2] + qf[0, 3]
+    ssy = lin3[1, 2] + qf[1, 2] + qf[1, 3]
+    ssz = lin3[2, 2] + qf[2, 2] + qf[2, 3]
+    Je = np.empty(6)
+    Jd = np.empty(6)
+    for k in range(6):
+        Je[k] = inert[4 + k] + lin3[3 + k, 0] + 0.5 * qf[3 + k, 0]
+        Jd[k] = lin3[3 + k, 1] + qf[3 + k, 1]
+    hx, hy, hz = lin3[9, 1] + qf[9, 1], lin3[10, 1] + qf[10, 1], lin3[11, 1] + qf[11, 1]
+    hdx = lin3[9, 2] + qf[9, 2] + qf[9, 3]
+    hdy = lin3[10, 2] + qf[10, 2] + qf[10, 3]
+    hdz = lin3[11, 2] + qf[11, 2] + qf[11, 3]
+    Jxx, Jyy, Jzz, Jxy, Jxz, Jyz = Je[0], Je[1], Je[2], Je[3], Je[4], Je[5]
+    wx, wy, wz = kin[3], kin[4], kin[5]
+    Ax, Ay, Az = kin[6] - kin[12], kin[7] - kin[13], kin[8] - kin[14]
+    ax_, ay_, az_ = kin[9], kin[10], kin[11]
+    cx, cy, cz = wy * Sz - wz * Sy, wz * Sx - wx * Sz, wx * Sy - wy * Sx
+    out[0] = -m * Ax - (ay_ * Sz - az_ * Sy) - (wy * cz - wz * cy) - 2.0 * (wy * sz - wz * sy) - ssx
+    out[1] = -m * Ay - (az_ * Sx - ax_ * Sz) - (wz * cx - wx * cz) - 2.0 * (wz * sx - wx * sz) - ssy
+    out[2] = -m * Az - (ax_ * Sy - ay_ * Sx) - (wx * cy - wy * cx) - 2.0 * (wx * sy - wy * sx) - ssz
+    Jwx = Jxx * wx + Jxy * wy + Jxz * wz
+    Jwy = Jxy * wx + Jyy * wy + Jyz * wz
+    Jwz = Jxz * wx + Jyz * wy + Jzz * wz
+    Jax = Jxx * ax_ + Jxy * ay_ + Jxz * az_
+    Jay = Jxy * ax_ + Jyy * ay_ + Jyz * az_
+    Jaz = Jxz * ax_ + Jyz * ay_ + Jzz * az_
+    Jdx = Jd[0] * wx + Jd[3] * wy + Jd[4] * wz
+    Jdy = Jd[3] * wx + Jd[1] * wy + Jd[5] * wz
+    Jdz = Jd[4] * wx + Jd[5] * wy + Jd[2] * wz
+    out[3] = -(Sy * Az - Sz * Ay) - Jax - (wy * Jwz - wz * Jwy) - Jdx - hdx - (wy * hz - wz * hy)
+    out[4] = -(Sz * Ax - Sx * Az) - Jay - (wz * Jwx - wx * Jwz) - Jdy - hdy - (wz * hx - wx * hz)
+    out[5] = -(Sx * Ay - Sy * Ax) - Jaz - (wx * Jwy - wy * Jwx) - Jdz - hdz - (wx * hy - wy * hx)
+
+
+@_njit
+def _foreshortening(kin, d, dd, ddd, S, Wn, gidx, m_el, Nc, m_tip, has_tip, nq, Q, rows_out,
+                    w_out):  # fmt: skip
+    """``T₃ + T₄``'s beam rows (added to ``rows_out``) and moment (added to ``w_out[3:]``):
+    :meth:`~flexlink.analysis.foreshortening.ForeshorteningInertia.evaluate`."""
+    n = d.shape[0]
+    n_el, nK, ne = S.shape
+    # the element DOFs of [d, ḋ, d̈] and their fields Y = S Xe
+    Y = np.zeros((n_el, nK, 3))
+    Xe = np.zeros((n_el, ne, 3))
+    for e in range(n_el):
+        for a in range(ne):
+            g = gidx[e, a]
+            if g < n:
+                Xe[e, a, 0], Xe[e, a, 1], Xe[e, a, 2] = d[g], dd[g], ddd[g]
+        for r in range(nK):
+            y0 = y1 = y2 = 0.0
+            for a in range(ne):
+                s = S[e, r, a]
+                y0 += s * Xe[e, a, 0]
+                y1 += s * Xe[e, a, 1]
+                y2 += s * Xe[e, a, 2]
+            Y[e, r, 0], Y[e, r, 1], Y[e, r, 2] = y0, y1, y2
+    base = 3 * nq
+    # the integrands of r₂ and its rates at the slope points, then the nested integrals
+    R = np.zeros((n_el, nq + 1, 3))
+    for e in range(n_el):
+        for p in range(Q):
+            z0 = z1 = z2 = 0.0
+            for f in range(2):
+                r = base + f * Q + p
+                s0, s1, s2 = Y[e, r, 0], Y[e, r, 1], Y[e, r, 2]
+                z0 += s0 * s0
+                z1 += s0 * s1
+                z2 += s0 * s2 + s1 * s1
+            z0 *= -0.5
+            z1 = -z1
+            z2 = -z2
+            for r in range(nq + 1):
+                w = Wn[e, r, p]
+                if w != 0.0:
+                    R[e, r, 0] += w * z0
+                    R[e, r, 1] += w * z1
+                    R[e, r, 2] += w * z2
+    before = np.zeros(3)  # Σ over the elements before
+    r2 = np.zeros((n_el, 3, nq))
+    for e in range(n_el):
+        for q in range(nq):
+            for j in range(3):
+                r2[e, j, q] = R[e, q, j] + before[j]
+        for j in range(3):
+            before[j] += R[e, nq, j]
+    wx, wy, wz = kin[3], kin[4], kin[5]
+    ax, ay, az = kin[9], kin[10], kin[11]
+    Om = np.array(((0.0, -wz, wy), (wz, 0.0, -wx), (-wy, wx, 0.0)))
+    Om1 = np.array(((0.0, -az, ay), (az, 0.0, -ax), (-ay, ax, 0.0))) + Om @ Om
+    ma2 = np.zeros((n_el, 3, nq))
+    c = np.zeros((n_el, nq))  # m (a₁ + a₂)ₓ: the axial inertia's tension
+    Mu = np.zeros((3, 3))
+    qv = np.zeros(3)
+    for e in range(n_el):
+        for q in range(nq):
+            m = m_el[e, q]
+            u0, u1, u2 = Y[e, q, 0], Y[e, nq + q, 0], Y[e, 2 * nq + q, 0]
+            a1 = np.zeros(3)
+            for i in range(3):
+                a1[i] = (
+                    Om1[i, 0] * u0 + Om1[i, 1] * u1 + Om1[i, 2] * u2
+                    + 2.0 * (Om[i, 0] * Y[e, q, 1] + Om[i, 1] * Y[e, nq + q, 1]
+                             + Om[i, 2] * Y[e, 2 * nq + q, 1])
+                    + Y[e, i * nq + q, 2]
+                )  # fmt: skip
+            x0, x1, x2 = r2[e, 0, q], r2[e, 1, q], r2[e, 2, q]
+            rr = m * x0
+            for i in range(3):
+                a2 = Om1[i, 0] * x0 + 2.0 * Om[i, 0] * x1 + (x2 if i == 0 else 0.0)
+                ma2[e, i, q] = m * a2
+                qv[i] += rr * (a1[i] + a2)
+            c[e, q] = m * (a1[0] + Om1[0, 0] * x0 + 2.0 * Om[0, 0] * x1 + x2)
+            uu = (u0, u1, u2)
+            for i in range(3):
+                for j in range(3):
+                    Mu[i, j] += uu[i] * ma2[e, j, q]
+    f3_tip = np.zeros(3)
+    c_tip = 0.0
+    if has_tip:
+        ut = Nc @ Xe[n_el - 1]  # (3, 3): s, v, w of the tip body's centre and their rates
+        rt0, rt1, rt2 = before[0], before[1], before[2]
+        a1t = np.zeros(3)
+        a2t = np.zeros(3)
+        for i in range(3):
+            a1t[i] = (Om1[i, 0] * ut[0, 0] + Om1[i, 1] * ut[1, 0] + Om1[i, 2] * ut[2, 0]
+                      + 2.0 * (Om[i, 0] * ut[0, 1] + Om[i, 1] * ut[1, 1] + Om[i, 2] * ut[2, 1])
+                      + ut[i, 2])  # fmt: skip
+            a2t[i] = Om1[i, 0] * rt0 + 2.0 * Om[i, 0] * rt1 + (rt2 if i == 0 else 0.0)
+            f3_tip[i] = m_tip * a2t[i]
+        c_tip = m_tip * (a1t[0] + a2t[0])
+        for i in range(3):
+            for j in range(3):
+                Mu[i, j] += ut[i, 0] * f3_tip[j]
+            qv[i] += m_tip * rt0 * (a1t[i] + a2t[i])
+    # the rows: Σ_g [Φ_gᵀ m a₂ + c_g ∂r₂ₓ,g/∂d] (each slope point's weight t)
+    tail = c_tip
+    vec = np.zeros((n_el, ne))
+    coef = np.zeros(nK)
+    wgt = np.zeros(nq + 1)
+    for e in range(n_el - 1, -1, -1):
+        per = 0.0
+        for q in range(nq):
+            per += c[e, q]
+            wgt[q] = c[e, q]
+        wgt[nq] = tail
+        tail += per
+        for i in range(3):
+            for q in range(nq):
+                coef[i * nq + q] = ma2[e, i, q]
+        for p in range(Q):
+            t = 0.0
+            for r in range(nq + 1):
+                t += Wn[e, r, p] * wgt[r]
+            for f in range(2):
+                coef[base + f * Q + p] = -t * Y[e, base + f * Q + p, 0]
+        for a in range(ne):
+            s = 0.0
+            for r in range(nK):
+                s += S[e, r, a] * coef[r]
+            vec[e, a] = s
+    if has_tip:
+        for a in range(ne):
+            vec[n_el - 1, a] += Nc[0, a] * f3_tip[0] + Nc[1, a] * f3_tip[1] + Nc[2, a] * f3_tip[2]
+    for e in range(n_el):
+        for a in range(ne):
+            g = gidx[e, a]
+            if g < n:
+                rows_out[g] += vec[e, a]
+    w_out[3] += Mu[2, 1] - Mu[1, 2]
+    w_out[4] += Mu[0, 2] - Mu[2, 0] + qv[2]
+    w_out[5] += Mu[1, 0] - Mu[0, 1] - qv[1]
+
+
+@_njit
+def _quartic_gradient(d, slope_v, slope_w, curv_v, curv_w, root_v, root_w, W, idx, out):
+    """``∂U₄/∂d`` added to ``out`` (:meth:`~flexlink.fe.curvature.QuarticBending.gradient`)."""
+    n_el, nq, ne = slope_v.shape
+    de = np.zeros(ne)
+    for e in range(n_el):
+        for a in range(ne):
+            g = idx[e, a]
+            de[a] = d[g] if g >= 0 else 0.0
+        for q in range(nq):
+            pv = pw = cv = cw = 0.0
+            for a in range(ne):
+                pv += slope_v[e, q, a] * de[a]
+                pw += slope_w[e, q, a] * de[a]
+                cv += curv_v[e, q, a] * de[a]
+                cw += curv_w[e, q, a] * de[a]
+            rv, rw = root_v[e, q], root_w[e, q]
+            wa = W[e, q] * (rv * pv * cv + rw * pw * cw)
+            if wa == 0.0:
+                continue
+            for a in range(ne):
+                g = idx[e, a]
+                if g >= 0:
+                    gq = rv * (cv * slope_v[e, q, a] + pv * curv_v[e, q, a]) + rw * (
+                        cw * slope_w[e, q, a] + pw * curv_w[e, q, a]
+                    )
+                    out[g] += wa * gq
+
+
+@_njit
+def link_residual(kin, d, dd, ddd, rows, coef_map, load_rows, rayleigh, elastic, hinge_rows,
+                  has_hinge, lin, quad_bands, inert, full, S, Wn, gidx, m_el, Nc, m_tip,
+                  has_tip, nq, Q, slope_v, slope_w, curv_v, curv_w, root_v, root_w, W, idx,
+                  out_rows, out_wrench):  # fmt: skip
+    """One link's beam rows and its wrench on the support at one iterate.
+
+    ``out_rows (n,)`` receives ``M d̈ + C ḋ + K d − F`` with the motion's
+    coefficients, a hinge's dampers, and (``full``) ``T₃ + T₄``'s rows and the
+    quartic bending's gradient; ``out_wrench (6,)`` the ``T₂`` wrench ``[f, n]`` in
+    ``b`` and (``full``) ``T₃ + T₄``'s moment. ``kin`` holds the root's 15
+    kinematics numbers ``(V_O, ω, Ā_O, α, g)``. The tip's load ``Gᵀ τ_e`` and modal
+    damping are the caller's.
+    """
+    q16 = np.empty(16)
+    _q16(kin, q16)
+    _t2_rows(q16, d, dd, ddd, rows, coef_map, load_rows, rayleigh, elastic, hinge_rows,
+             has_hinge, out_rows)  # fmt: skip
+    kl = (rows.shape[2] - 1) // 2
+    _t2_wrench(kin, d, dd, ddd, lin, quad_bands, inert, kl, out_wrench)
+    if full:
+        _foreshortening(kin, d, dd, ddd, S, Wn, gidx, m_el, Nc, m_tip, has_tip, nq, Q,
+                        out_rows, out_wrench)  # fmt: skip
+        _quartic_gradient(d, slope_v, slope_w, curv_v, curv_w, root_v, root_w, W, idx, out_rows)
+
+
+@_njit
+def root_kinematics(vj, aj, R_oj, g_o, X, R_jb, identity, out):
+    """The 15 kinematics numbers ``(V_O, ω, Ā_O, α, g)`` of a link's root in ``b`` into
+    ``out``, from its joint's twist ``vj`` and spatial acceleration ``aj`` (local), the
+    joint's rotation ``R_oj`` and gravity ``g_o`` in the world; ``X`` (6, 6) and ``R_jb``
+    map the joint frame to ``b`` (``identity``: b is the joint frame)."""
+    if identity:
+        for i in range(6):
+            out[i] = vj[i]
+            out[6 + i] = aj[i]
+    else:
+        for i in range(6):
+            sv = sa = 0.0
+            for j in range(6):
+                sv += X[i, j] * vj[j]
+                sa += X[i, j] * aj[j]
+            out[i] = sv
+            out[6 + i] = sa
+    vx, vy, vz, wx, wy, wz = out[0], out[1], out[2], out[3], out[4], out[5]
+    out[6] += wy * vz - wz * vy
+    out[7] += wz * vx - wx * vz
+    out[8] += wx * vy - wy * vx
+    for i in range(3):  # g in the joint frame, then in b
+        out[12 + i] = g_o[0] * R_oj[0, i] + g_o[1] * R_oj[1, i] + g_o[2] * R_oj[2, i]
+    if not identity:
+        g0, g1, g2 = out[12], out[13], out[14]
+        for i in range(3):
+            out[12 + i] = g0 * R_jb[0, i] + g1 * R_jb[1, i] + g2 * R_jb[2, i]
+
+
+@_njit
+def axial_apply_t(R, g, gidx, s_nodes, out):
+    """``out = Tᵀ R`` of an :class:`~flexlink.analysis.foreshortening.AxialTransform`
+    (``g (n_el, e)``, ``gidx`` with ``n`` at a clamped DOF, ``s_nodes``), ``R (n,)``."""
+    n = R.shape[0]
+    n_el, ne = g.shape
+    for i in range(n):
+        out[i] = R[i]
+    tail = 0.0
+    for e in range(n_el - 1, -1, -1):
+        tail += R[s_nodes[e]]
+        for a in range(ne):
+            j = gidx[e, a]
+            if j < n:
+                out[j] += g[e, a] * tail
+
+
+@_njit
+def axial_apply(Y, g, gidx, s_nodes, out):
+    """``out = T Y`` (``Y (n,)``, not ``out`` itself): the transform back to the model's
+    coordinates."""
+    n = Y.shape[0]
+    n_el, ne = g.shape
+    for i in range(n):
+        out[i] = Y[i]
+    cum = 0.0
+    for e in range(n_el):
+        s = 0.0
+        for a in range(ne):
+            j = gidx[e, a]
+            if j < n:
+                s += g[e, a] * Y[j]
+        cum += s
+        out[s_nodes[e]] += cum
+
+
+@_njit
+def band_solve(lu, piv, kl, b):
+    """Solve ``S x = b`` in place with ``S``'s LU from LAPACK's ``dgbtrf`` (``ku = kl``,
+    ``lu (3kl + 1, n)``, 0-based pivots): ``dgbtrs`` without its call overhead."""
+    n = b.shape[0]
+    kd = 2 * kl  # the diagonal's row: U holds kl + ku superdiagonals
+    for j in range(n - 1):
+        lm = min(kl, n - j - 1)
+        p = piv[j]
+        if p != j:
+            b[p], b[j] = b[j], b[p]
+        bj = b[j]
+        for i in range(1, lm + 1):
+            b[j + i] -= lu[kd + i, j] * bj
+    for j in range(n - 1, -1, -1):
+        b[j] /= lu[kd, j]
+        t = b[j]
+        for i in range(max(0, j - kd), j):
+            b[i] -= t * lu[kd + i - j, j]
+
+
+@_njit
+def eliminate(y, lu, piv, kl, Wd, om):
+    """``y ← S⁻¹ y`` and ``om = −Wd y`` (6,): one link's share of a Newton iteration."""
+    band_solve(lu, piv, kl, y)
+    n = y.shape[0]
+    for r in range(6):
+        s = 0.0
+        for i in range(n):
+            s += Wd[r, i] * y[i]
+        om[r] = -s
+
+
+@_njit
+def update(y, SZ, du, has_T, g, gidx, s_nodes, ddd, work, delta):
+    """``Δd̈ = T(−(y + SZ Δu))`` added to ``ddd`` in place; returns ``(max|Δd̈|, max|d̈|)``."""
+    n, N = SZ.shape
+    for i in range(n):
+        s = y[i]
+        for j in range(N):
+            s += SZ[i, j] * du[j]
+        work[i] = -s
+    if has_T:
+        axial_apply(work, g, gidx, s_nodes, delta)
+    else:
+        for i in range(n):
+            delta[i] = work[i]
+    big = 0.0
+    top = 0.0
+    for i in range(n):
+        x = ddd[i] + delta[i]
+        ddd[i] = x
+        a = abs(delta[i])
+        if a > big or a != a:
+            big = a
+        b = abs(x)
+        if b > top or b != b:
+            top = b
+    return big, top

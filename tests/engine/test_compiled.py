@@ -1,0 +1,114 @@
+"""The compiled per-link residual against the numpy path it replaces in Newton iterations.
+
+Oracle: ``CoupledKernel.residual`` with ``derivatives=True`` evaluates every link's beam
+rows and wrench with numpy (the component band products, ``wrench_of``,
+``ForeshorteningInertia.evaluate``, ``QuarticBending.gradient``), the path the physics
+tests validated before the compiled one existed; without derivatives the same residual
+goes through ``engine/compiled.py``. At random states, far from rest (deflections of a
+few per cent of the length, joint rates of rad/s), the two agree to round-off.
+Tolerance: 1e-12 of each vector's largest entry: both sum the same products in
+different orders, a few hundred terms of similar size (a relative error of
+~1e-15 each).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import flexlink as fl
+
+pytest.importorskip("pinocchio")
+
+
+def _hinged():
+    robot = fl.robots.load("hub_beam")
+    link = robot.links[0]
+    hinge = fl.RootHinge(flap=True, flap_spring=50.0, flap_damper=2.0)
+    link = dataclasses.replace(link, model=fl.BeamModel(link.beam, root=hinge))
+    return fl.FlexibleRobot(robot.model, [link], name="hinged_hub")
+
+
+CASES = {
+    # Euler-Bernoulli forearm with a tip payload, planar
+    "planar": (lambda: fl.robots.load("planar_two_link"), {}),
+    # Timoshenko link 4 carrying the wrist and hand: its tip is a carrier
+    "panda": (lambda: fl.robots.load("panda_flexible"), {}),
+    # a rotor-like hub with Rayleigh damping
+    "hub_rayleigh": (
+        lambda: fl.robots.load("hub_beam"),
+        {"damping": fl.RayleighDamping(mass=0.3, stiffness=2e-4)},
+    ),
+    # a hinged root with its damper (a band on the rates)
+    "hinged": (_hinged, {}),
+}
+
+
+def _kernel(name):
+    if name == "panda_one_way":  # every joint prescribed: the links without T₃ + T₄
+        robot = fl.robots.load("panda_flexible")
+        m = robot.model
+        q0 = 0.5 * (m.lowerPositionLimit + m.upperPositionLimit)
+        traj = fl.JointTrajectory.from_samples(robot.model, [0.0, 1.0], [q0, q0])
+        kernel = fl.CoupledIntegrator(robot, 1e-3, trajectory=traj)._kernel
+        assert all(L.fore is None for L in kernel.links)
+        return robot, kernel
+    make, kwargs = CASES[name]
+    robot = make()
+    nv = robot.model.nv
+    integ = fl.CoupledIntegrator(robot, 1e-3, torques=np.zeros(nv), **kwargs)
+    return robot, integ._kernel
+
+
+@pytest.mark.parametrize("name", [*sorted(CASES), "panda_one_way"])
+def test_compiled_residual_equals_the_numpy_path(name):
+    robot, kernel = _kernel(name)
+    pin = kernel.pin
+    model = robot.model
+    rng = np.random.default_rng(7)
+    for _ in range(3):
+        q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
+        v, vdot = rng.uniform(-2.0, 2.0, model.nv), rng.uniform(-5.0, 5.0, model.nv)
+        ds, dds, ddds = {}, {}, {}
+        for L in kernel.links:
+            scale = 0.03 * L.length
+            ds[L.name] = scale * rng.standard_normal(L.n)
+            dds[L.name] = 10.0 * scale * rng.standard_normal(L.n)
+            ddds[L.name] = 100.0 * scale * rng.standard_normal(L.n)
+        ref = kernel.residual(q, v, vdot, ds, dds, ddds, True, 1e-6, 1e-3)
+        w_ref = {nm: w.copy() for nm, w in kernel.wrenches.items()}
+        got = kernel.residual(q, v, vdot, ds, dds, ddds)
+        for k, L in enumerate(kernel.links):
+            R0, R1 = ref[3][k], got[3][k]
+            assert np.abs(R1 - R0).max() <= 1e-12 * np.abs(R0).max(), (name, L.name)
+            w0, w1 = w_ref[L.name], kernel.wrenches[L.name]
+            assert np.abs(w1 - w0).max() <= 1e-12 * np.abs(w0).max(), (name, L.name)
+            assert np.array_equal(ref[2][k], got[2][k])  # the kinematics: the same numbers
+        # the robot's torques through rnea with those wrenches
+        assert np.abs(got[0] - ref[0]).max() <= 1e-12 * np.abs(ref[0]).max()
+
+
+def test_compiled_band_solve_equals_lapack():
+    # Oracle: LAPACK's dgbtrs on the same factors, and the dense solve of the matrix.
+    from scipy.linalg import lapack
+
+    from flexlink.engine import compiled
+
+    rng = np.random.default_rng(3)
+    for n, kl in ((1, 0), (2, 1), (7, 2), (40, 9)):
+        A = rng.standard_normal((n, n)) + 4.0 * np.eye(n)
+        A[np.abs(np.subtract.outer(np.arange(n), np.arange(n))) > kl] = 0.0
+        ab = np.zeros((3 * kl + 1, n))
+        for j in range(n):
+            for i in range(max(0, j - kl), min(n, j + kl + 1)):
+                ab[2 * kl + i - j, j] = A[i, j]
+        lu, piv, info = lapack.dgbtrf(ab, kl, kl)
+        assert info == 0
+        b = rng.standard_normal(n)
+        x = b.copy()
+        compiled.band_solve(lu, piv, kl, x)
+        ref = lapack.dgbtrs(lu, kl, kl, b, piv)[0]
+        assert np.abs(x - ref).max() <= 1e-12 * np.abs(ref).max()
+        assert np.abs(A @ x - b).max() <= 1e-10 * np.abs(b).max()
