@@ -271,12 +271,16 @@ class AugmentedModel:
         fid = int(self.frames[frame])
         maps = {nm: TipMap(link.model) for nm in self.carriers
                 for link in self.robot.links if link.name == nm}  # fmt: skip
-        zero = {nm: np.zeros(m.n) for nm, m in maps.items()}
+        tips = {nm: m.coordinates(scale * np.asarray(deformations[nm])) for nm, m in maps.items()}
+        Qa = np.empty((len(Q), self.model.nq))
+        Qa[:] = pin.neutral(self.model)
+        Qa[:, self.robot_q] = Q
+        for nm, E in tips.items():
+            c = self.carriers[nm]
+            Qa[:, c.idx_v : c.idx_v + 6] = E  # the tip joints have nq = nv = 1
         out = np.empty((len(Q), 4, 4))
-        for k, q in enumerate(Q):
-            e = {nm: m.evaluate(scale * deformations[nm][k], zero[nm], zero[nm])[0]
-                 for nm, m in maps.items()}  # fmt: skip
-            pin.framesForwardKinematics(self.model, data, self.configuration(q, e))
+        for k, qa in enumerate(Qa):
+            pin.framesForwardKinematics(self.model, data, qa)
             out[k] = data.oMf[fid].homogeneous
         return out
 
@@ -316,6 +320,21 @@ class TipMap:
         # Euler–Bernoulli: the section turns with the axis's tangent, whose angles are
         # the slopes' to third order (an exact tangent for the chain riding the tip)
         self.tangent = model.dofs.has("theta_v")
+
+    def coordinates(self, D) -> np.ndarray:
+        """``e = E(d)`` over a history of deformations ``D (m, n)``: ``(m, 6)`` (what
+        :meth:`evaluate` gives first, for all rows at once)."""
+        D = np.asarray(D, dtype=float)
+        E = D @ self.rows.T  # (m, 6)
+        HD = bd.matvec(self.H, D.T).T  # (m, n)
+        tz, ty = E[:, 3].copy(), E[:, 4].copy()
+        E[:, 0] -= 0.5 * np.einsum("mi,mi->m", D, HD)
+        E[:, 5] += 0.5 * ty * tz
+        if self.tangent:
+            a, b = tz, -ty
+            E[:, 3] += a**3 / 6.0 + 0.5 * a * b * b
+            E[:, 4] -= b**3 / 6.0
+        return E
 
     def evaluate(self, d, d_dot, d_ddot):
         """``(e, ė, ë, G)``: the tip coordinates, their rates, and ``G = ∂e/∂d`` (6, n)."""

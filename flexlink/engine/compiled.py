@@ -32,7 +32,9 @@ __all__ = ["LinkData", "link_residual"]
 
 
 def _njit(fn):
-    return numba.njit(cache=True, nogil=True)(fn)
+    # reassociation and contraction let the sums vectorise; no "no NaN" or "no inf"
+    # assumption, so a non-finite state still propagates as numpy would
+    return numba.njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})(fn)
 
 
 class LinkData:
@@ -47,7 +49,10 @@ class LinkData:
     def __init__(self, L) -> None:
         f64 = np.float64
         self.n, self.kl = L.n, L.kl
-        self.rows = np.ascontiguousarray(L.rows, dtype=f64)  # (n, nu, 2kl+1)
+        # the used components' bands, nonzeros by (row, component): most entries are zero
+        # (an axial DOF couples with axial DOFs only)
+        self.r_ptr, self.r_col, self.r_val = _sparse_rows(L.rows)
+        self.nu = L.rows.shape[1]
         self.coef_map = np.ascontiguousarray(L.coef_map, dtype=f64)  # (2nu, 16)
         self.load_rows = np.ascontiguousarray(L.load_rows, dtype=f64)  # (16, n)
         a_R, b_R = L.damping if L.damping is not None else (0.0, 0.0)
@@ -56,7 +61,7 @@ class LinkData:
         self.has_hinge = L.hinge_rows is not None
         self.hinge_rows = L.hinge_rows if self.has_hinge else np.zeros((L.n, 2 * L.kl + 1))
         self.lin = np.ascontiguousarray(L.lin, dtype=f64)  # (12, n)
-        self.quad_bands = np.ascontiguousarray(L.quad_bands, dtype=f64)  # (12, n(2kl+1))
+        self.q_ptr, self.q_i, self.q_m, self.q_val = _sparse_forms(L.quad_bands, L.n, L.kl)
         bi = L.inertia
         self.inert = np.array([bi.mass, *L.S0, *L.J0], dtype=f64)  # m, S0 (3), J0 (6)
         F, Qb = L.fore, L.quartic
@@ -65,6 +70,7 @@ class LinkData:
             z3, z2, zi = np.zeros((1, 1, 1)), np.zeros((1, 1)), np.zeros((1, 1), dtype=np.int64)
             self.S, self.Wn, self.gidx, self.m_el, self.Nc = z3, z3, zi, z2, np.zeros((3, 1))
             self.m_tip, self.nq, self.Q = 0.0, 1, 1
+            self.S_cols = self.S_rows = np.zeros((1, 1), dtype=np.int64)
             self.qs = (z3, z3, z3, z3, z2, z2, z2)
             self.idx = zi
         else:
@@ -75,6 +81,7 @@ class LinkData:
             self.Nc = np.ascontiguousarray(F.Nc if F.has_tip else np.zeros((3, F.S.shape[2])))
             self.m_tip = float(F.m_tip) if F.has_tip else 0.0
             self.nq, self.Q = int(F.nq), int(F.Q)
+            self.S_cols, self.S_rows = _pattern(self.S)
             self.qs = tuple(
                 np.ascontiguousarray(a, dtype=f64)
                 for a in (Qb.slope_v, Qb.slope_w, Qb.curv_v, Qb.curv_w, Qb.root_v, Qb.root_w, Qb.W)
@@ -88,12 +95,58 @@ class LinkData:
     def residual(self, kin, d, dd, ddd):
         """``(R_b (n,), w (6,))`` at one iterate: :func:`link_residual` on this link."""
         link_residual(
-            kin, d, dd, ddd, self.rows, self.coef_map, self.load_rows, self.rayleigh,
-            self.elastic, self.hinge_rows, self.has_hinge, self.lin, self.quad_bands,
-            self.inert, self.full, self.S, self.Wn, self.gidx, self.m_el, self.Nc, self.m_tip,
-            self.has_tip, self.nq, self.Q, *self.qs, self.idx, self.out_r, self.out_w,
+            kin, d, dd, ddd, self.r_ptr, self.r_col, self.r_val, self.nu, self.coef_map,
+            self.load_rows, self.rayleigh, self.elastic, self.hinge_rows, self.has_hinge,
+            self.lin, self.q_ptr, self.q_i, self.q_m, self.q_val,
+            self.inert, self.full, self.S, self.S_cols, self.S_rows, self.Wn, self.gidx,
+            self.m_el, self.Nc, self.m_tip, self.has_tip, self.nq, self.Q, *self.qs, self.idx,
+            self.out_r, self.out_w,
         )  # fmt: skip
         return self.out_r.copy(), self.out_w.copy()
+
+
+def _sparse_rows(rows: np.ndarray):
+    """``(ptr, col, val)``: the nonzeros of row-oriented bands ``rows (n, nu, 2kl + 1)``
+    (``rows[i, c, k] = A_c[i, i + k − kl]``), ordered by row ``i`` then component ``c``;
+    ``ptr (n nu + 1)`` starts each ``(i, c)``, ``col`` holds the column ``i + k − kl``."""
+    n, nu, width = rows.shape
+    kl = (width - 1) // 2
+    i, c, k = np.nonzero(rows)  # in C order: by i, then c, then k
+    ptr = np.zeros(n * nu + 1, dtype=np.int64)
+    np.add.at(ptr, 1 + i * nu + c, 1)
+    return np.cumsum(ptr), (i + k - kl).astype(np.int64), rows[i, c, k].astype(np.float64)
+
+
+def _sparse_forms(quad_bands: np.ndarray, n: int, kl: int):
+    """``(ptr, i, m, val)``: the nonzeros of the wrench's 12 quadratic parts, compact bands
+    ``(12, n (2kl + 1))`` with entry ``(i, j)`` at row ``i``, column ``m = i + j − kl``;
+    ``ptr (13)`` starts each part."""
+    width = 2 * kl + 1
+    part, flat = np.nonzero(quad_bands)
+    i, j = np.divmod(flat, width)
+    ptr = np.zeros(13, dtype=np.int64)
+    np.add.at(ptr, 1 + part, 1)
+    val = quad_bands[part, flat].astype(np.float64)
+    return np.cumsum(ptr), i.astype(np.int64), (i + j - kl).astype(np.int64), val
+
+
+def _pattern(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Where the stacked shapes ``S (n_el, K, e)`` can be nonzero, in any element:
+    ``cols (K, 1 + c)`` (row ``r``: its count, then the DOFs ``a`` with ``S[:, r, a] ≠ 0``)
+    and ``rows (e, 1 + c')`` (the same by DOF): most of each row is zero (a shape
+    function of ``s`` reads the two axial DOFs of ten)."""
+    nz = np.any(S != 0.0, axis=0)  # (K, e)
+
+    def packed(mask):
+        width = 1 + int(mask.sum(axis=1).max(initial=0))
+        out = np.zeros((mask.shape[0], width), dtype=np.int64)
+        for r, row in enumerate(mask):
+            idx = np.flatnonzero(row)
+            out[r, 0] = idx.size
+            out[r, 1 : 1 + idx.size] = idx
+        return out
+
+    return packed(nz), packed(nz.T)
 
 
 @_njit
@@ -109,53 +162,57 @@ def _q16(kin, out):
 
 
 @_njit
-def _t2_rows(q16, d, dd, ddd, rows, coef_map, load_rows, rayleigh, elastic, hinge_rows,
-             has_hinge, out):  # fmt: skip
-    """``M d̈ + K(q16) d + C(q16) ḋ − F(q16)`` (+ a hinge's dampers) into ``out``."""
-    n, nu, width = rows.shape
-    kl = (width - 1) // 2
+def _t2_rows(q16, d, dd, ddd, r_ptr, r_col, r_val, nu, coef_map, load_rows, rayleigh, elastic,
+             hinge_rows, has_hinge, out):  # fmt: skip
+    """``M d̈ + K(q16) d + C(q16) ḋ − F(q16)`` (+ a hinge's dampers) into ``out``:
+    ``Σ_c A_c x_c`` with ``x_c = k_c d + c_c ḋ`` (and ``+ d̈`` for the mass, ``c = 0``)."""
+    n = d.shape[0]
     coef = coef_map @ q16
     coef[nu] += rayleigh[0]
     coef[nu + elastic] += rayleigh[1]
+    xc = np.empty((nu, n))
+    for c in range(nu):
+        kc, cc = coef[c], coef[nu + c]
+        if c == 0:
+            for m in range(n):
+                xc[c, m] = kc * d[m] + cc * dd[m] + ddd[m]
+        else:
+            for m in range(n):
+                xc[c, m] = kc * d[m] + cc * dd[m]
     for i in range(n):
         acc = 0.0
         for k in range(16):
             acc -= q16[k] * load_rows[k, i]
-        lo = max(0, kl - i)
-        hi = min(width, n + kl - i)
         for c in range(nu):
-            kc, cc = coef[c], coef[nu + c]
-            mc = 1.0 if c == 0 else 0.0
-            if kc == 0.0 and cc == 0.0 and mc == 0.0:
-                continue
-            s = 0.0
-            for j in range(lo, hi):
-                m = i + j - kl
-                s += rows[i, c, j] * (kc * d[m] + cc * dd[m] + mc * ddd[m])
-            acc += s
-        if has_hinge:
-            for j in range(lo, hi):
-                acc += hinge_rows[i, j] * dd[i + j - kl]
+            for t in range(r_ptr[i * nu + c], r_ptr[i * nu + c + 1]):
+                acc += r_val[t] * xc[c, r_col[t]]
         out[i] = acc
+    if has_hinge:
+        width = hinge_rows.shape[1]
+        kl = (width - 1) // 2
+        for i in range(n):
+            acc = 0.0
+            for j in range(max(0, kl - i), min(width, n + kl - i)):
+                acc += hinge_rows[i, j] * dd[i + j - kl]
+            out[i] += acc
 
 
 @_njit
-def _t2_wrench(kin, d, dd, ddd, lin, quad_bands, inert, kl, out):
+def _t2_wrench(kin, d, dd, ddd, lin, q_ptr, q_i, q_m, q_val, inert, out):
     """The ``T₂`` wrench ``[f, n]`` on the support (:func:`~.link_block.wrench_of`)."""
     n = d.shape[0]
-    width = 2 * kl + 1
     # the bilinear forms (d, d), (ḋ, d), (d̈, d), (ḋ, ḋ) of the 12 quadratic parts
-    P = np.zeros((n * width, 4))
-    for i in range(n):
-        for j in range(width):
-            m = i + j - kl
-            if 0 <= m < n:
-                r = i * width + j
-                P[r, 0] = d[m] * d[i]
-                P[r, 1] = dd[m] * d[i]
-                P[r, 2] = ddd[m] * d[i]
-                P[r, 3] = dd[m] * dd[i]
-    qf = quad_bands @ P  # (12, 4)
+    qf = np.zeros((12, 4))
+    for k in range(12):
+        s0 = s1 = s2 = s3 = 0.0
+        for t in range(q_ptr[k], q_ptr[k + 1]):
+            i, m, w = q_i[t], q_m[t], q_val[t]
+            wd, wdd = w * d[i], w * dd[i]
+            s0 += wd * d[m]
+            s1 += wd * dd[m]
+            s2 += wd * ddd[m]
+            s3 += wdd * dd[m]
+        qf[k, 0], qf[k, 1], qf[k, 2], qf[k, 3] = s0, s1, s2, s3
     X3 = np.empty((n, 3))
     X3[:, 0], X3[:, 1], X3[:, 2] = d, dd, ddd
     lin3 = lin @ X3  # (12, 3)
@@ -199,8 +256,8 @@ def _t2_wrench(kin, d, dd, ddd, lin, quad_bands, inert, kl, out):
 
 
 @_njit
-def _foreshortening(kin, d, dd, ddd, S, Wn, gidx, m_el, Nc, m_tip, has_tip, nq, Q, rows_out,
-                    w_out):  # fmt: skip
+def _foreshortening(kin, d, dd, ddd, S, S_cols, S_rows, Wn, gidx, m_el, Nc, m_tip, has_tip, nq,
+                    Q, rows_out, w_out):  # fmt: skip
     """``T₃ + T₄``'s beam rows (added to ``rows_out``) and moment (added to ``w_out[3:]``):
     :meth:`~flexlink.analysis.foreshortening.ForeshorteningInertia.evaluate`."""
     n = d.shape[0]
@@ -215,7 +272,8 @@ def _foreshortening(kin, d, dd, ddd, S, Wn, gidx, m_el, Nc, m_tip, has_tip, nq, 
                 Xe[e, a, 0], Xe[e, a, 1], Xe[e, a, 2] = d[g], dd[g], ddd[g]
         for r in range(nK):
             y0 = y1 = y2 = 0.0
-            for a in range(ne):
+            for t in range(1, 1 + S_cols[r, 0]):
+                a = S_cols[r, t]
                 s = S[e, r, a]
                 y0 += s * Xe[e, a, 0]
                 y1 += s * Xe[e, a, 1]
@@ -261,26 +319,37 @@ def _foreshortening(kin, d, dd, ddd, S, Wn, gidx, m_el, Nc, m_tip, has_tip, nq, 
     for e in range(n_el):
         for q in range(nq):
             m = m_el[e, q]
+            # s, v, w at the point, their rates and accelerations
             u0, u1, u2 = Y[e, q, 0], Y[e, nq + q, 0], Y[e, 2 * nq + q, 0]
-            a1 = np.zeros(3)
-            for i in range(3):
-                a1[i] = (
-                    Om1[i, 0] * u0 + Om1[i, 1] * u1 + Om1[i, 2] * u2
-                    + 2.0 * (Om[i, 0] * Y[e, q, 1] + Om[i, 1] * Y[e, nq + q, 1]
-                             + Om[i, 2] * Y[e, 2 * nq + q, 1])
-                    + Y[e, i * nq + q, 2]
-                )  # fmt: skip
+            v0, v1, v2 = Y[e, q, 1], Y[e, nq + q, 1], Y[e, 2 * nq + q, 1]
+            # a₁ = Ω₁ u₁ + 2 Ω u̇₁ + ü₁
+            a10 = Om1[0, 0] * u0 + Om1[0, 1] * u1 + Om1[0, 2] * u2 + 2.0 * (
+                Om[0, 1] * v1 + Om[0, 2] * v2) + Y[e, q, 2]  # fmt: skip
+            a11 = Om1[1, 0] * u0 + Om1[1, 1] * u1 + Om1[1, 2] * u2 + 2.0 * (
+                Om[1, 0] * v0 + Om[1, 2] * v2) + Y[e, nq + q, 2]  # fmt: skip
+            a12 = Om1[2, 0] * u0 + Om1[2, 1] * u1 + Om1[2, 2] * u2 + 2.0 * (
+                Om[2, 0] * v0 + Om[2, 1] * v1) + Y[e, 2 * nq + q, 2]  # fmt: skip
             x0, x1, x2 = r2[e, 0, q], r2[e, 1, q], r2[e, 2, q]
+            # a₂ = Ω₁ r₂ + 2 Ω ṙ₂ + r̈₂, r₂ = r₂ₓ e_x (Ω's diagonal is zero)
+            a20 = Om1[0, 0] * x0 + x2
+            a21 = Om1[1, 0] * x0 + 2.0 * Om[1, 0] * x1
+            a22 = Om1[2, 0] * x0 + 2.0 * Om[2, 0] * x1
+            b0, b1, b2 = m * a20, m * a21, m * a22
+            ma2[e, 0, q], ma2[e, 1, q], ma2[e, 2, q] = b0, b1, b2
             rr = m * x0
-            for i in range(3):
-                a2 = Om1[i, 0] * x0 + 2.0 * Om[i, 0] * x1 + (x2 if i == 0 else 0.0)
-                ma2[e, i, q] = m * a2
-                qv[i] += rr * (a1[i] + a2)
-            c[e, q] = m * (a1[0] + Om1[0, 0] * x0 + 2.0 * Om[0, 0] * x1 + x2)
-            uu = (u0, u1, u2)
-            for i in range(3):
-                for j in range(3):
-                    Mu[i, j] += uu[i] * ma2[e, j, q]
+            qv[0] += rr * (a10 + a20)
+            qv[1] += rr * (a11 + a21)
+            qv[2] += rr * (a12 + a22)
+            c[e, q] = m * (a10 + a20)
+            Mu[0, 0] += u0 * b0
+            Mu[0, 1] += u0 * b1
+            Mu[0, 2] += u0 * b2
+            Mu[1, 0] += u1 * b0
+            Mu[1, 1] += u1 * b1
+            Mu[1, 2] += u1 * b2
+            Mu[2, 0] += u2 * b0
+            Mu[2, 1] += u2 * b1
+            Mu[2, 2] += u2 * b2
     f3_tip = np.zeros(3)
     c_tip = 0.0
     if has_tip:
@@ -322,7 +391,8 @@ def _foreshortening(kin, d, dd, ddd, S, Wn, gidx, m_el, Nc, m_tip, has_tip, nq, 
                 coef[base + f * Q + p] = -t * Y[e, base + f * Q + p, 0]
         for a in range(ne):
             s = 0.0
-            for r in range(nK):
+            for t in range(1, 1 + S_rows[a, 0]):
+                r = S_rows[a, t]
                 s += S[e, r, a] * coef[r]
             vec[e, a] = s
     if has_tip:
@@ -368,10 +438,10 @@ def _quartic_gradient(d, slope_v, slope_w, curv_v, curv_w, root_v, root_w, W, id
 
 
 @_njit
-def link_residual(kin, d, dd, ddd, rows, coef_map, load_rows, rayleigh, elastic, hinge_rows,
-                  has_hinge, lin, quad_bands, inert, full, S, Wn, gidx, m_el, Nc, m_tip,
-                  has_tip, nq, Q, slope_v, slope_w, curv_v, curv_w, root_v, root_w, W, idx,
-                  out_rows, out_wrench):  # fmt: skip
+def link_residual(kin, d, dd, ddd, r_ptr, r_col, r_val, nu, coef_map, load_rows, rayleigh,
+                  elastic, hinge_rows, has_hinge, lin, q_ptr, q_i, q_m, q_val, inert, full, S,
+                  S_cols, S_rows, Wn, gidx, m_el, Nc, m_tip, has_tip, nq, Q, slope_v, slope_w,
+                  curv_v, curv_w, root_v, root_w, W, idx, out_rows, out_wrench):  # fmt: skip
     """One link's beam rows and its wrench on the support at one iterate.
 
     ``out_rows (n,)`` receives ``M d̈ + C ḋ + K d − F`` with the motion's
@@ -383,13 +453,12 @@ def link_residual(kin, d, dd, ddd, rows, coef_map, load_rows, rayleigh, elastic,
     """
     q16 = np.empty(16)
     _q16(kin, q16)
-    _t2_rows(q16, d, dd, ddd, rows, coef_map, load_rows, rayleigh, elastic, hinge_rows,
-             has_hinge, out_rows)  # fmt: skip
-    kl = (rows.shape[2] - 1) // 2
-    _t2_wrench(kin, d, dd, ddd, lin, quad_bands, inert, kl, out_wrench)
+    _t2_rows(q16, d, dd, ddd, r_ptr, r_col, r_val, nu, coef_map, load_rows, rayleigh, elastic,
+             hinge_rows, has_hinge, out_rows)  # fmt: skip
+    _t2_wrench(kin, d, dd, ddd, lin, q_ptr, q_i, q_m, q_val, inert, out_wrench)
     if full:
-        _foreshortening(kin, d, dd, ddd, S, Wn, gidx, m_el, Nc, m_tip, has_tip, nq, Q,
-                        out_rows, out_wrench)  # fmt: skip
+        _foreshortening(kin, d, dd, ddd, S, S_cols, S_rows, Wn, gidx, m_el, Nc, m_tip, has_tip,
+                        nq, Q, out_rows, out_wrench)  # fmt: skip
         _quartic_gradient(d, slope_v, slope_w, curv_v, curv_w, root_v, root_w, W, idx, out_rows)
 
 

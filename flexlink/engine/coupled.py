@@ -57,7 +57,15 @@ from .coupled_inputs import (
     robot_initial,
 )
 from .coupled_kernel import CoupledKernel, LinkBlock, impose
-from .limits import LIMITS, LimitEvent, clip_efforts, effort_events, joint_of, motion_events
+from .limits import (
+    LIMITS,
+    JointLimits,
+    LimitEvent,
+    clip_efforts,
+    effort_events,
+    joint_of,
+    motion_events,
+)
 from .robot_state import RobotState
 from .sources import torque_vector
 
@@ -200,6 +208,7 @@ class CoupledIntegrator:
                 f"{type(trajectory).__name__}"
             )
         self.limits = _checks.choice("limits", limits, LIMITS)
+        self._lims = JointLimits.of(self._model)
         self._kind, self._tau_src = (
             (None, None) if torques is None else kinds_of_torque(torques, nv)
         )
@@ -597,13 +606,17 @@ class CoupledIntegrator:
 
     # -------------------------------------------------------------- limits
     def _check_efforts(self, tau, t_new):
-        events, over = effort_events(self._model, tau, self._free_idx, self.t)
+        events, over = effort_events(self._model, tau, self._free_idx, self.t, self._lims)
         for event in events:
             self._event(event)
-        return clip_efforts(self._model, tau, over) if self.limits == "clip" and over.size else tau
+        return (
+            clip_efforts(self._model, tau, over, self._lims)
+            if self.limits == "clip" and over.size
+            else tau
+        )
 
     def _check_motion_limits(self):
-        for event in motion_events(self._model, self.q, self.v, self.t):
+        for event in motion_events(self._model, self.q, self.v, self.t, self._lims):
             self._event(event)
 
     def _event(self, event: LimitEvent) -> None:

@@ -90,6 +90,12 @@ class CoupledKernel:
         self.nv_aug = model.nv
         self.robot_v, self.robot_q = aug.robot_v, aug.robot_q
         self.nv = aug.robot_v.size
+        # without tip joints the augmented model's coordinates are the robot's, in order
+        self.plain = bool(
+            model.nq == aug.robot_q.size and model.nv == aug.robot_v.size
+            and np.array_equal(aug.robot_q, np.arange(model.nq))
+            and np.array_equal(aug.robot_v, np.arange(model.nv))
+        )  # fmt: skip
         self.dk, self.dr = model.createData(), model.createData()
         self.fext = pin.StdVec_Force()
         for _ in range(model.njoints):
@@ -128,6 +134,8 @@ class CoupledKernel:
     # ------------------------------------------------------------------ state
     def assemble(self, q, v, a, tips):
         """The augmented ``(q, v, a)`` of the robot's and the tips' ``(e, ė, ë)``."""
+        if self.plain:  # no tip joints: the augmented model is the robot's
+            return q, v, a
         qa = np.zeros(self.model.nq)
         va, aa = np.zeros(self.nv_aug), np.zeros(self.nv_aug)
         qa[self.robot_q], va[self.robot_v], aa[self.robot_v] = q, v, a
@@ -139,15 +147,10 @@ class CoupledKernel:
     def _kinematics(self, L):
         """The 15 kinematics numbers ``(V_O, ω, Ā_O, α, g)`` of link ``L``'s root in ``b``."""
         dk, j = self.dk, L.joint
-        vj, aj = dk.v[j].vector, dk.a[j].vector
-        if not L.identity:
-            vj, aj = L.X @ vj, L.X @ aj
-        vx, vy, vz, wx, wy, wz = vj.tolist()
-        ax, ay, az, alx, aly, alz = aj.tolist()
-        g = self.g_o @ dk.oMi[j].rotation
-        gx, gy, gz = (g if L.identity else g @ L.R_jb).tolist()
-        Ax, Ay, Az = ax + wy * vz - wz * vy, ay + wz * vx - wx * vz, az + wx * vy - wy * vx
-        return np.array([vx, vy, vz, wx, wy, wz, Ax, Ay, Az, alx, aly, alz, gx, gy, gz])
+        out = np.empty(15)
+        self.fn.root_kinematics(dk.v[j].vector, dk.a[j].vector, dk.oMi[j].rotation, self.g_o,
+                                L.X, L.R_jb, L.identity, out)  # fmt: skip
+        return out
 
     # ------------------------------------------------------------------ residual
     def kinematics(self, q, v, vdot, ds, dds, ddds) -> list:

@@ -45,6 +45,22 @@ class LimitEvent:
         )
 
 
+@dataclass(frozen=True)
+class JointLimits:
+    """A model's limit vectors, read once (Pinocchio copies them at each access)."""
+
+    effort: np.ndarray
+    velocity: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+
+    @classmethod
+    def of(cls, model) -> JointLimits:
+        return cls(*(np.array(x, dtype=float) for x in (
+            model.effortLimit, model.velocityLimit, model.lowerPositionLimit,
+            model.upperPositionLimit)))  # fmt: skip
+
+
 def joint_of(model, v_index: int) -> str:
     """The name of the joint whose velocity indices hold ``v_index``."""
     for j in range(1, model.njoints):
@@ -63,9 +79,9 @@ def joint_of_q(model, q_index: int) -> str:
     return "?"  # pragma: no cover
 
 
-def effort_events(model, tau, free_idx, t: float):
+def effort_events(model, tau, free_idx, t: float, lims: JointLimits | None = None):
     """``(events, over)``: the free joints whose applied torque passes its effort limit."""
-    lim = np.asarray(model.effortLimit)
+    lim = (lims or JointLimits.of(model)).effort
     if lim.size != tau.size:
         return [], np.zeros(0, dtype=int)
     over = free_idx[np.flatnonzero((np.abs(tau) > lim)[free_idx])]
@@ -74,21 +90,22 @@ def effort_events(model, tau, free_idx, t: float):
     return events, over
 
 
-def clip_efforts(model, tau, over) -> np.ndarray:
+def clip_efforts(model, tau, over, lims: JointLimits | None = None) -> np.ndarray:
     """``tau`` with the joints ``over`` clipped to their effort limits."""
-    lim = np.asarray(model.effortLimit)
+    lim = (lims or JointLimits.of(model)).effort
     tau = tau.copy()
     tau[over] = np.clip(tau[over], -lim[over], lim[over])
     return tau
 
 
-def motion_events(model, q, v, t: float) -> list:
+def motion_events(model, q, v, t: float, lims: JointLimits | None = None) -> list:
     """The joints whose velocity or position passes its limit now."""
     events = []
-    vlim = np.asarray(model.velocityLimit)
+    lims = lims or JointLimits.of(model)
+    vlim = lims.velocity
     for i in np.flatnonzero(np.abs(v) > vlim):
         events.append(LimitEvent(t, joint_of(model, i), "velocity", float(v[i]), float(vlim[i])))
-    lo, hi = np.asarray(model.lowerPositionLimit), np.asarray(model.upperPositionLimit)
+    lo, hi = lims.lower, lims.upper
     if lo.size == q.size:
         for i in np.flatnonzero((q < lo) | (q > hi)):
             lim = lo[i] if q[i] < lo[i] else hi[i]
