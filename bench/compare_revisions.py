@@ -1,11 +1,12 @@
-"""The Kane and 3D benches, this work tree against another git revision, back to back.
+"""The Kane and 3D benches (or, with ``--cases coupled``, the two-way arm runs), this work
+tree against another git revision, back to back.
 
 Each revision is checked out into a temporary git worktree; its cases run
 in a fresh interpreter per revision and repetition, alternating between the
 two, and the best of the repetitions is kept (the machine is shared, so the
 minimum is the figure that repeats). Only API both revisions have is used.
 
-Run:  python bench/compare_revisions.py [--base REV] [--repeat 5]
+Run:  python bench/compare_revisions.py [--base REV] [--repeat 5] [--cases beam|coupled]
 """
 
 from __future__ import annotations
@@ -63,10 +64,62 @@ print(json.dumps(out))
 """
 
 
-def _run(tree: Path) -> dict:
+COUPLED = r"""
+import json, math, time
+import numpy as np
+import pinocchio as pin
+import flexlink as fl
+from flexlink.engine.rigid import rigid_model
+
+def planar():
+    robot = fl.robots.load("planar_two_link")
+    spec = dict(robot.link("forearm").info["spec"])
+    spec["n_elements"] = 10
+    return fl.FlexibleRobot.from_urdf(fl.robots.directory() / "planar_two_link.urdf", [spec],
+                                      name="planar_two_link")
+
+def tau(t):
+    return np.array([0.6 * math.sin(2.0 * t), 0.15 * math.cos(3.0 * t)])
+
+panda = fl.robots.load("panda_flexible")
+q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.8, 0.02, 0.02])
+q1 = np.array([0.8, 0.2, 0.0, -1.4, 0.0, 1.9, 0.8, 0.02, 0.02])
+traj = fl.JointTrajectory.point_to_point(panda.model, q0, q1, 0.8, profile="quintic")
+rigid = rigid_model(panda)
+data = rigid.createData()
+kp = np.array([600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0, 0.0, 0.0])
+kd = np.array([50.0, 50.0, 50.0, 20.0, 20.0, 20.0, 10.0, 0.0, 0.0])
+
+def ctrl(t, state):
+    qd, vd, ad = traj(t)
+    return np.array(pin.rnea(rigid, data, qd, vd, ad)) + kp * (qd - state.q) + kd * (vd - state.v)
+
+free = [f"panda_joint{k}" for k in range(1, 8)]
+arm = planar()
+cases = {
+    "planar arm two-way, 10 el, dt 1 ms, 1 s": (
+        lambda: fl.simulate_robot(arm, t_end=1.0, dt=1e-3, torques=tau), 1000, "forearm"),
+    "Panda two-way, computed torque, 0.5 s": (
+        lambda: fl.simulate_robot(panda, traj, t_end=0.5, dt=1e-3, torques=ctrl, free=free),
+        500, "link4"),
+    "Panda one-way, the same move, 0.5 s": (
+        lambda: fl.simulate_robot(panda, traj, t_end=0.5, dt=1e-3), 500, "link4"),
+}
+out = {}
+for name, (run, steps, link) in cases.items():
+    run()  # warm the caches (and compile)
+    t0 = time.perf_counter()
+    r = run()
+    wall = time.perf_counter() - t0
+    out[name] = (steps / wall, float(r.responses[link].d[-1, -2]))
+print(json.dumps(out))
+"""
+
+
+def _run(tree: Path, cases: str = CASES) -> dict:
     env = {"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"}  # default threading: no OMP_*
     done = subprocess.run(
-        [sys.executable, "-c", CASES], capture_output=True, text=True, env=env, cwd=tree
+        [sys.executable, "-c", cases], capture_output=True, text=True, env=env, cwd=tree
     )
     if done.returncode != 0:
         raise SystemExit(f"bench failed in {tree}:\n{done.stderr}")
@@ -77,7 +130,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--base", default="HEAD", help="git revision to compare against")
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--cases", choices=("beam", "coupled"), default="beam")
     args = parser.parse_args()
+    cases = COUPLED if args.cases == "coupled" else CASES
     with tempfile.TemporaryDirectory() as tmp:
         base = Path(tmp) / "base"
         subprocess.run(
@@ -88,7 +143,7 @@ def main() -> None:
             best: dict[str, dict[str, tuple]] = {"before": {}, "after": {}}
             for _ in range(args.repeat):
                 for label, tree in (("before", base), ("after", ROOT)):
-                    for name, (rate, tip) in _run(tree).items():
+                    for name, (rate, tip) in _run(tree, cases).items():
                         old = best[label].get(name)
                         if old is None or rate > old[0]:
                             best[label][name] = (rate, tip)
@@ -97,11 +152,11 @@ def main() -> None:
                 ["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base)], check=True
             )
     print(f"steps/s, best of {args.repeat}, before = {args.base}, after = this work tree")
-    print(f"{'case':40s} {'before':>10s} {'after':>10s} {'after/before':>13s} {'same tip':>9s}")
+    print(f"{'case':40s} {'before':>10s} {'after':>10s} {'after/before':>13s} {'tip diff':>9s}")
     for name, (rate_b, tip_b) in best["before"].items():
         rate_a, tip_a = best["after"][name]
-        same = abs(tip_a - tip_b) <= 1e-12 * max(abs(tip_b), 1e-300)
-        print(f"{name:40s} {rate_b:10,.0f} {rate_a:10,.0f} {rate_a / rate_b:13.3f} {str(same):>9s}")
+        diff = abs(tip_a - tip_b) / max(abs(tip_b), 1e-300)  # relative, the last output's
+        print(f"{name:40s} {rate_b:10,.0f} {rate_a:10,.0f} {rate_a / rate_b:13.3f} {diff:9.1e}")
 
 
 if __name__ == "__main__":

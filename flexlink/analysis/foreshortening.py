@@ -46,6 +46,7 @@ from ..fe.assembly import (
     quadrature,
     tip_operators,
     unit_tension,
+    weighted_gram,
 )
 from ..fe.model import BeamModel
 
@@ -313,7 +314,7 @@ class ForeshorteningInertia:
         t = parts[5]  # (n_el, Q)
         n_el, nq = self.n_el, self.nq
         D = self.S[:, 3 * nq :].reshape(n_el, 2, self.Q, -1)  # the slope rows, v' and w'
-        E = -np.einsum("eq,efqi,efqj->eij", t, D, D)
+        E = -weighted_gram(t[:, None, :], D, D)
         return self.assembler.matrix(E)
 
     # ------------------------------------------------------------------ Newton
@@ -351,11 +352,8 @@ class ForeshorteningInertia:
         )
         dc = p - self.xi[None, :, None] * g[:, None, :]  # (n_el, nq, e)
         m, Ns = self.m_el, self.N_s
-        dM = (
-            np.einsum("eq,eqi,eqj->eij", m, dc, dc)
-            - np.einsum("eq,eqi,eqj->eij", m, Ns, dc)
-            - np.einsum("eq,eqi,eqj->eij", m, dc, Ns)
-        )
+        mNs = weighted_gram(m, Ns, dc)
+        dM = weighted_gram(m, dc, dc) - mNs - mNs.transpose(0, 2, 1)
         return self.assembler.matrix(dM + cd * dK)
 
 

@@ -108,6 +108,15 @@ def quadrature(beam: Beam) -> tuple[np.ndarray, np.ndarray, Shapes]:
     return x, W, element_shapes(beam, xi)
 
 
+def weighted_gram(w: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``Σ_q w[e, q] a[e, q, i] b[e, q, j]`` per element, ``(n_el, e, e)``, as one batched
+    matrix product (``w (n_el, nq)``, ``a``, ``b`` ``(n_el, nq, e)``; more leading point
+    axes in ``a`` and ``b`` are summed as well when ``w`` broadcasts over them)."""
+    n_el = a.shape[0]
+    wa = (w[..., None] * a).reshape(n_el, -1, a.shape[-1])
+    return np.matmul(wa.transpose(0, 2, 1), b.reshape(n_el, -1, b.shape[-1]))
+
+
 def unit_tension(beam: Beam) -> np.ndarray:
     """``∫ (N_v'N_v'ᵀ + N_w'N_w'ᵀ)`` per element, ``(n_elements, e, e)``: the geometric
     stiffness of a unit tension, and the Hessian of the foreshortening ``½∫(v'² + w'²)``."""

@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import banded as bd
-from .assembly import quadrature
+from .assembly import quadrature, weighted_gram
 
 
 class QuarticBending:
@@ -83,9 +83,9 @@ class QuarticBending:
         """``∂²U₄/∂d²``, banded ``(n_dof, ldab)``: the Newton matrix's share."""
         a, g = self._parts(d)
         Wa = self.W * a
-        H = np.einsum("eq,eqi,eqj->eij", self.W, g, g)
+        H = weighted_gram(self.W, g, g)
         for r, s, c in ((self.root_v, self.slope_v, self.curv_v),
                         (self.root_w, self.slope_w, self.curv_w)):  # fmt: skip
-            sc = np.einsum("eq,eqi,eqj->eij", Wa * r, s, c)
+            sc = weighted_gram(Wa * r, s, c)
             H += sc + sc.transpose(0, 2, 1)
         return self.assembler.matrix(H)
