@@ -564,7 +564,8 @@ class CoupledKernel:
         of the last two updates as ``θ/(1 − θ) |Δ|`` (Hairer and Wanner, IV.8), or the
         update itself, is within ``tol`` of the accelerations' scale. The Jacobian is
         kept from step to step (simplified Newton) and rebuilt when the last step
-        contracted slower than ``THETA_REBUILD``, needed more than two residuals,
+        contracted slower than ``THETA_REBUILD``, needed more than ``EVALUATIONS_REBUILD``
+        residuals,
         ``(cd, cv)`` changed, or a step did not converge with it held (retried fresh).
         Returns ``(v̇, d̈, q, v, d, ḋ, τ, kins, wrenches)``.
         """
@@ -689,7 +690,7 @@ class CoupledKernel:
                 break
             last_ratio = ratio
         self.iterations += evaluations
-        self.stale = not converged or theta > THETA_REBUILD or evaluations > 2
+        self.stale = not converged or theta > THETA_REBUILD or evaluations > EVALUATIONS_REBUILD
         q, v, ds, dds = state(vdot, ddds)
         if self.pres.size or not converged:
             # the torques of prescribed joints and the kinematics exactly at the answer
@@ -780,7 +781,15 @@ _NO_G, _NO_GIDX, _NO_S = np.zeros((1, 1)), np.zeros((1, 1), dtype=np.int64), np.
 LIGHT_RATIO = 1e3
 
 #: Contraction of the Newton iterations above which the next step rebuilds its Jacobian.
-THETA_REBUILD = 0.1
+THETA_REBUILD = 0.3
+
+#: Residual evaluations in a step above which the next step rebuilds its Jacobian. A
+#: rebuild costs some twenty residuals (the derivatives of the kinematics, rnea and every
+#: beam term): a held Jacobian that has aged by a few steps and needs a third or fourth
+#: residual is still the cheaper one (the planar arm: 2.9 residuals and 0.005 rebuilds
+#: per step against 2.1 and 0.07 when three residuals rebuilt, 5 % less time; the Panda
+#: under computed torque 20 % less).
+EVALUATIONS_REBUILD = 4
 
 
 def impose(model, q, v, qt, vt, pres_idx, pin):
