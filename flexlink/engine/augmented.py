@@ -337,36 +337,19 @@ class TipMap:
         return E
 
     def evaluate(self, d, d_dot, d_ddot):
-        """``(e, ė, ë, G)``: the tip coordinates, their rates, and ``G = ∂e/∂d`` (6, n)."""
-        r = self.rows
-        lin, lin_v = r @ d, r @ d_dot
-        Hd, Hv = bd.matvec(self.H, d), bd.matvec(self.H, d_dot)
-        tz, ty = lin[3], lin[4]
-        tzv, tyv = lin_v[3], lin_v[4]
-        e = lin.copy()
-        e[0] -= 0.5 * (d @ Hd)
-        e[5] += 0.5 * ty * tz
-        G = r.copy()
-        G[0] -= Hd
-        G[5] += 0.5 * (ty * r[3] + tz * r[4])
-        e_dot = G @ d_dot
-        e_ddot = G @ d_ddot
-        e_ddot[0] -= d_dot @ Hv
-        e_ddot[5] += tyv * tzv
-        if self.tangent:
-            # the tangent (1 − ½(a² + b²), a, b) with a = v', b = w' (θ_z = a, θ_y = −b to
-            # first order) turns by θ_z = atan2(a, 1 − ½(a² + b²)) ≈ a + a³/6 + ab²/2 and
-            # θ_y = −asin(b/|t|) ≈ −(b + b³/6), to third order
-            a, b = tz, -ty
-            av, bv = tzv, -tyv
-            aa, bb = r[3] @ d_ddot, -(r[4] @ d_ddot)
-            e[3] += a**3 / 6.0 + 0.5 * a * b * b
-            e[4] -= b**3 / 6.0
-            za, zb = 0.5 * (a * a + b * b), a * b  # ∂(θ_z − a)/∂a, ∂/∂b
-            G[3] += za * r[3] - zb * r[4]
-            G[4] += 0.5 * b * b * r[4]
-            e_dot[3] += za * av + zb * bv
-            e_dot[4] -= 0.5 * b * b * bv
-            e_ddot[3] += za * aa + zb * bb + a * av * av + 2.0 * b * av * bv + a * bv * bv
-            e_ddot[4] -= 0.5 * b * b * bb + b * bv * bv
+        """``(e, ė, ë, G)``: the tip coordinates, their rates, and ``G = ∂e/∂d`` (6, n).
+
+        With the tangent's angles to third order for an Euler–Bernoulli section:
+        ``θ_z = a + a³/6 + ab²/2``, ``θ_y = −(b + b³/6)`` with ``a = v'``, ``b = w'``
+        (the tangent ``(1 − ½(a² + b²), a, b)`` turns by ``atan2(a, 1 − ½(a² + b²))`` and
+        ``−asin(b/|t|)``), their rates by the chain rule (compiled:
+        :func:`~.compiled.tip_evaluate`).
+        """
+        from . import compiled  # numba, the engine extra
+
+        e, e_dot, e_ddot = np.empty(6), np.empty(6), np.empty(6)
+        G = np.empty((6, self.n))
+        compiled.tip_evaluate(self.rows, self.H, self.tangent, np.ascontiguousarray(d, float),
+                              np.ascontiguousarray(d_dot, float),
+                              np.ascontiguousarray(d_ddot, float), e, e_dot, e_ddot, G)  # fmt: skip
         return e, e_dot, e_ddot, G

@@ -587,3 +587,73 @@ def update(y, SZ, du, has_T, g, gidx, s_nodes, ddd, work, delta):
         if b > top or b != b:
             top = b
     return big, top
+
+
+@_njit
+def _band_matvec(H, x, out):
+    """``out = A x`` for a band stored ``(n, 3kl + 1)`` with ``A[i, j] = H[j, 2kl + i − j]``."""
+    n = x.shape[0]
+    kl = (H.shape[1] - 1) // 3
+    for i in range(n):
+        s = 0.0
+        for j in range(max(0, i - kl), min(n, i + kl + 1)):
+            s += H[j, 2 * kl + i - j] * x[j]
+        out[i] = s
+
+
+@_njit
+def tip_evaluate(rows, H, tangent, d, d_dot, d_ddot, e, e_dot, e_ddot, G):
+    """:meth:`~.augmented.TipMap.evaluate` into ``e, ė, ë (6,)`` and ``G (6, n)``."""
+    n = d.shape[0]
+    Hd = np.empty(n)
+    Hv = np.empty(n)
+    _band_matvec(H, d, Hd)
+    _band_matvec(H, d_dot, Hv)
+    lin = rows @ d
+    lin_v = rows @ d_dot
+    tz, ty = lin[3], lin[4]
+    tzv, tyv = lin_v[3], lin_v[4]
+    dHd = 0.0
+    vHv = 0.0
+    for i in range(n):
+        dHd += d[i] * Hd[i]
+        vHv += d_dot[i] * Hv[i]
+    for k in range(6):
+        e[k] = lin[k]
+        for i in range(n):
+            G[k, i] = rows[k, i]
+    e[0] -= 0.5 * dHd
+    e[5] += 0.5 * ty * tz
+    for i in range(n):
+        G[0, i] -= Hd[i]
+        G[5, i] += 0.5 * (ty * rows[3, i] + tz * rows[4, i])
+    for k in range(6):
+        s1 = 0.0
+        s2 = 0.0
+        for i in range(n):
+            s1 += G[k, i] * d_dot[i]
+            s2 += G[k, i] * d_ddot[i]
+        e_dot[k] = s1
+        e_ddot[k] = s2
+    e_ddot[0] -= vHv
+    e_ddot[5] += tyv * tzv
+    if tangent:
+        # the tangent (1 − ½(a² + b²), a, b), a = v', b = w', turns by θ_z ≈ a + a³/6 + ab²/2
+        # and θ_y ≈ −(b + b³/6), to third order
+        a, b = tz, -ty
+        av, bv = tzv, -tyv
+        aa = 0.0
+        bb = 0.0
+        for i in range(n):
+            aa += rows[3, i] * d_ddot[i]
+            bb -= rows[4, i] * d_ddot[i]
+        e[3] += a**3 / 6.0 + 0.5 * a * b * b
+        e[4] -= b**3 / 6.0
+        za, zb = 0.5 * (a * a + b * b), a * b
+        for i in range(n):
+            G[3, i] += za * rows[3, i] - zb * rows[4, i]
+            G[4, i] += 0.5 * b * b * rows[4, i]
+        e_dot[3] += za * av + zb * bv
+        e_dot[4] -= 0.5 * b * b * bv
+        e_ddot[3] += za * aa + zb * bb + a * av * av + 2.0 * b * av * bv + a * bv * bv
+        e_ddot[4] -= 0.5 * b * b * bb + b * bv * bv

@@ -112,3 +112,35 @@ def test_compiled_band_solve_equals_lapack():
         ref = lapack.dgbtrs(lu, kl, kl, b, piv)[0]
         assert np.abs(x - ref).max() <= 1e-12 * np.abs(ref).max()
         assert np.abs(A @ x - b).max() <= 1e-10 * np.abs(b).max()
+
+
+@pytest.mark.parametrize("robot_name, link", [("planar_two_link", "forearm"),
+                                              ("panda_flexible", "link4")])  # fmt: skip
+def test_tip_map_rates_are_the_derivatives_of_its_coordinates(robot_name, link):
+    # Oracle: central differences of e = E(d) along d(t) = d₀ + t ḋ + ½ t² d̈ (ė and ë at
+    # t = 0) and along each DOF (G = ∂e/∂d). Step 1e-4 of the deformation's scale: the
+    # differences' truncation error is ~1e-8 of the values and their round-off ~1e-11;
+    # tolerance 1e-6 of the largest entry.
+    from flexlink.engine.augmented import TipMap
+
+    model = fl.robots.load(robot_name).link(link).model
+    T = TipMap(model)
+    rng = np.random.default_rng(5)
+    n = model.n_dof
+    d0, v, a = 0.05 * rng.standard_normal(n), 0.5 * rng.standard_normal(n), rng.standard_normal(n)
+    e, e_dot, e_ddot, G = T.evaluate(d0, v, a)
+    h = 1e-4
+
+    def E(t):
+        return T.evaluate(d0 + t * v + 0.5 * t * t * a, v, a)[0]
+
+    fd_dot = (E(h) - E(-h)) / (2 * h)
+    fd_ddot = (E(h) - 2 * E(0.0) + E(-h)) / h**2
+    assert np.abs(fd_dot - e_dot).max() <= 1e-6 * np.abs(e_dot).max()
+    assert np.abs(fd_ddot - e_ddot).max() <= 1e-6 * np.abs(e_ddot).max()
+    eye = np.eye(n)
+    fd_G = np.column_stack([
+        (T.evaluate(d0 + h * eye[i], v, a)[0] - T.evaluate(d0 - h * eye[i], v, a)[0]) / (2 * h)
+        for i in range(n)
+    ])  # fmt: skip
+    assert np.abs(fd_G - G).max() <= 1e-6 * np.abs(G).max()
