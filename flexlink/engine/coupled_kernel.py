@@ -692,16 +692,18 @@ class CoupledKernel:
         self.iterations += evaluations
         self.stale = not converged or theta > THETA_REBUILD or evaluations > EVALUATIONS_REBUILD
         q, v, ds, dds = state(vdot, ddds)
-        if self.pres.size or not converged:
-            # the torques of prescribed joints and the kinematics exactly at the answer
+        tau_full = tau.copy()
+        if not converged:
+            # the kinematics (and the torques of prescribed joints) at the last iterate
             # (the torques and the wrenches only: the beam rows are not needed there)
             tau_need, _, kins, _, _ = self.residual(q, v, vdot, ds, dds, ddds, need_rows=False)
             self.iterations += 1
-            tau_full = tau.copy()
-            tau_full[self.pres] = tau_need[self.pres]
         else:
-            tau_full = tau.copy()
+            # converged: the last residual's prescribed torques and the kinematics moved by
+            # the last update (both within the tolerance of the answer's; the outputs'
+            # torques are evaluated again at the nodes, RobotResult)
             kins = [kin + self.it_dkin[k] @ du for k, kin in enumerate(kins)]
+        tau_full[self.pres] = tau_need[self.pres]
         out = vdot, ddds, q, v, ds, dds, tau_full, kins
         if not converged:
             self.last_size, self.last_iterate = size, out
