@@ -68,40 +68,50 @@ class LinkData:
         self.full = F is not None
         if F is None:  # placeholders of the right rank, never read
             z3, z2, zi = np.zeros((1, 1, 1)), np.zeros((1, 1)), np.zeros((1, 1), dtype=np.int64)
-            self.S, self.Wn, self.gidx, self.m_el, self.Nc = z3, z3, zi, z2, np.zeros((3, 1))
+            self.S, self.gidx, self.m_el, self.Nc = z3, zi, z2, np.zeros((3, 1))
             self.m_tip, self.nq, self.Q = 0.0, 1, 1
             self.S_cols = self.S_rows = np.zeros((1, 1), dtype=np.int64)
+            self.p_row, self.p_w = np.zeros(1, dtype=np.int64), np.zeros((1, 1))
             self.qs = (z3, z3, z3, z3, z2, z2, z2)
             self.idx = zi
         else:
             self.S = np.ascontiguousarray(F.S, dtype=f64)  # (n_el, K, e)
-            self.Wn = np.ascontiguousarray(F.Wn, dtype=f64)  # (n_el, nq + 1, Q)
             self.gidx = np.ascontiguousarray(F.gidx, dtype=np.int64)  # n: a clamped DOF
             self.m_el = np.ascontiguousarray(F.m_el, dtype=f64)
             self.Nc = np.ascontiguousarray(F.Nc if F.has_tip else np.zeros((3, F.S.shape[2])))
             self.m_tip = float(F.m_tip) if F.has_tip else 0.0
             self.nq, self.Q = int(F.nq), int(F.Q)
             self.S_cols, self.S_rows = _pattern(self.S)
+            # each slope point enters one partial integral (a nested point its Gauss
+            # point's, a Gauss point the element's): the row of Wn it sits in, and its weight
+            Wn = np.asarray(F.Wn, dtype=f64)  # (n_el, nq + 1, Q)
+            nz = Wn != 0.0
+            if not (np.all(nz.sum(axis=1) == 1) and np.all(nz == nz[0])):  # pragma: no cover
+                raise AssertionError("a slope point outside exactly one partial integral")
+            self.p_row = np.ascontiguousarray(np.argmax(nz[0], axis=0).astype(np.int64))
+            self.p_w = np.ascontiguousarray(np.take_along_axis(
+                Wn, self.p_row[None, None, :], axis=1)[:, 0, :])  # fmt: skip
             self.qs = tuple(
                 np.ascontiguousarray(a, dtype=f64)
                 for a in (Qb.slope_v, Qb.slope_w, Qb.curv_v, Qb.curv_w, Qb.root_v, Qb.root_w, Qb.W)
             )
             self.idx = np.ascontiguousarray(Qb.idx, dtype=np.int64)  # −1: a clamped DOF
         self.has_tip = F is not None and F.has_tip
+        # the constants in link_residual's order
+        self.args = (
+            self.r_ptr, self.r_col, self.r_val, self.nu, self.coef_map, self.load_rows,
+            self.rayleigh, self.elastic, self.hinge_rows, self.has_hinge, self.lin, self.q_ptr,
+            self.q_i, self.q_m, self.q_val, self.inert, self.full, self.S, self.S_cols,
+            self.S_rows, self.p_row, self.p_w, self.gidx, self.m_el, self.Nc, self.m_tip,
+            self.has_tip, self.nq, self.Q, *self.qs, self.idx,
+        )  # fmt: skip
         # work arrays, reused
         self.out_r = np.zeros(L.n)
         self.out_w = np.zeros(6)
 
     def residual(self, kin, d, dd, ddd):
         """``(R_b (n,), w (6,))`` at one iterate: :func:`link_residual` on this link."""
-        link_residual(
-            kin, d, dd, ddd, self.r_ptr, self.r_col, self.r_val, self.nu, self.coef_map,
-            self.load_rows, self.rayleigh, self.elastic, self.hinge_rows, self.has_hinge,
-            self.lin, self.q_ptr, self.q_i, self.q_m, self.q_val,
-            self.inert, self.full, self.S, self.S_cols, self.S_rows, self.Wn, self.gidx,
-            self.m_el, self.Nc, self.m_tip, self.has_tip, self.nq, self.Q, *self.qs, self.idx,
-            self.out_r, self.out_w,
-        )  # fmt: skip
+        link_residual(kin, d, dd, ddd, *self.args, self.out_r, self.out_w)
         return self.out_r.copy(), self.out_w.copy()
 
 
@@ -213,9 +223,15 @@ def _t2_wrench(kin, d, dd, ddd, lin, q_ptr, q_i, q_m, q_val, inert, out):
             s2 += wd * ddd[m]
             s3 += wdd * dd[m]
         qf[k, 0], qf[k, 1], qf[k, 2], qf[k, 3] = s0, s1, s2, s3
-    X3 = np.empty((n, 3))
-    X3[:, 0], X3[:, 1], X3[:, 2] = d, dd, ddd
-    lin3 = lin @ X3  # (12, 3)
+    lin3 = np.zeros((12, 3))  # the linear parts with d, ḋ, d̈
+    for k in range(12):
+        s0 = s1 = s2 = 0.0
+        for i in range(n):
+            c = lin[k, i]
+            s0 += c * d[i]
+            s1 += c * dd[i]
+            s2 += c * ddd[i]
+        lin3[k, 0], lin3[k, 1], lin3[k, 2] = s0, s1, s2
     m = inert[0]
     Sx = inert[1] + lin3[0, 0] + 0.5 * qf[0, 0]
     Sy = inert[2] + lin3[1, 0] + 0.5 * qf[1, 0]
@@ -256,8 +272,8 @@ def _t2_wrench(kin, d, dd, ddd, lin, q_ptr, q_i, q_m, q_val, inert, out):
 
 
 @_njit
-def _foreshortening(kin, d, dd, ddd, S, S_cols, S_rows, Wn, gidx, m_el, Nc, m_tip, has_tip, nq,
-                    Q, rows_out, w_out):  # fmt: skip
+def _foreshortening(kin, d, dd, ddd, S, S_cols, S_rows, p_row, p_w, gidx, m_el, Nc, m_tip,
+                    has_tip, nq, Q, rows_out, w_out):  # fmt: skip
     """``T₃ + T₄``'s beam rows (added to ``rows_out``) and moment (added to ``w_out[3:]``):
     :meth:`~flexlink.analysis.foreshortening.ForeshorteningInertia.evaluate`."""
     n = d.shape[0]
@@ -291,15 +307,10 @@ def _foreshortening(kin, d, dd, ddd, S, S_cols, S_rows, Wn, gidx, m_el, Nc, m_ti
                 z0 += s0 * s0
                 z1 += s0 * s1
                 z2 += s0 * s2 + s1 * s1
-            z0 *= -0.5
-            z1 = -z1
-            z2 = -z2
-            for r in range(nq + 1):
-                w = Wn[e, r, p]
-                if w != 0.0:
-                    R[e, r, 0] += w * z0
-                    R[e, r, 1] += w * z1
-                    R[e, r, 2] += w * z2
+            r, w = p_row[p], p_w[e, p]
+            R[e, r, 0] -= 0.5 * w * z0
+            R[e, r, 1] -= w * z1
+            R[e, r, 2] -= w * z2
     before = np.zeros(3)  # Σ over the elements before
     r2 = np.zeros((n_el, 3, nq))
     for e in range(n_el):
@@ -384,9 +395,7 @@ def _foreshortening(kin, d, dd, ddd, S, S_cols, S_rows, Wn, gidx, m_el, Nc, m_ti
             for q in range(nq):
                 coef[i * nq + q] = ma2[e, i, q]
         for p in range(Q):
-            t = 0.0
-            for r in range(nq + 1):
-                t += Wn[e, r, p] * wgt[r]
+            t = p_w[e, p] * wgt[p_row[p]]
             for f in range(2):
                 coef[base + f * Q + p] = -t * Y[e, base + f * Q + p, 0]
         for a in range(ne):
@@ -440,8 +449,9 @@ def _quartic_gradient(d, slope_v, slope_w, curv_v, curv_w, root_v, root_w, W, id
 @_njit
 def link_residual(kin, d, dd, ddd, r_ptr, r_col, r_val, nu, coef_map, load_rows, rayleigh,
                   elastic, hinge_rows, has_hinge, lin, q_ptr, q_i, q_m, q_val, inert, full, S,
-                  S_cols, S_rows, Wn, gidx, m_el, Nc, m_tip, has_tip, nq, Q, slope_v, slope_w,
-                  curv_v, curv_w, root_v, root_w, W, idx, out_rows, out_wrench):  # fmt: skip
+                  S_cols, S_rows, p_row, p_w, gidx, m_el, Nc, m_tip, has_tip, nq, Q, slope_v,
+                  slope_w, curv_v, curv_w, root_v, root_w, W, idx, out_rows,
+                  out_wrench):  # fmt: skip
     """One link's beam rows and its wrench on the support at one iterate.
 
     ``out_rows (n,)`` receives ``M d̈ + C ḋ + K d − F`` with the motion's
@@ -457,8 +467,8 @@ def link_residual(kin, d, dd, ddd, r_ptr, r_col, r_val, nu, coef_map, load_rows,
              hinge_rows, has_hinge, out_rows)  # fmt: skip
     _t2_wrench(kin, d, dd, ddd, lin, q_ptr, q_i, q_m, q_val, inert, out_wrench)
     if full:
-        _foreshortening(kin, d, dd, ddd, S, S_cols, S_rows, Wn, gidx, m_el, Nc, m_tip, has_tip,
-                        nq, Q, out_rows, out_wrench)  # fmt: skip
+        _foreshortening(kin, d, dd, ddd, S, S_cols, S_rows, p_row, p_w, gidx, m_el, Nc, m_tip,
+                        has_tip, nq, Q, out_rows, out_wrench)  # fmt: skip
         _quartic_gradient(d, slope_v, slope_w, curv_v, curv_w, root_v, root_w, W, idx, out_rows)
 
 
@@ -657,3 +667,37 @@ def tip_evaluate(rows, H, tangent, d, d_dot, d_ddot, e, e_dot, e_ddot, G):
         e_dot[4] -= 0.5 * b * b * bv
         e_ddot[3] += za * aa + zb * bb + a * av * av + 2.0 * b * av * bv + a * bv * bv
         e_ddot[4] -= 0.5 * b * b * bb + b * bv * bv
+
+
+@_njit
+def interface_step(tau, tau_need, free, Ju, om, A_inv, rhs, du, vdot):
+    """The interface's Newton update: ``rhs[:n_F] = (τ − τ_need)_F − J_u ω`` (the carriers'
+    rows of ``rhs`` are the caller's), ``Δu = A⁻¹ rhs`` into ``du``, and ``v̇_F += Δu_F``.
+
+    Returns ``(max(max|v̇|, 1), max|Δu_F|)`` with ``v̇`` before the update (a NaN
+    propagates).
+    """
+    nF = free.shape[0]
+    N = rhs.shape[0]
+    for i in range(nF):
+        s = tau[free[i]] - tau_need[free[i]]
+        for j in range(om.shape[0]):
+            s -= Ju[i, j] * om[j]
+        rhs[i] = s
+    for i in range(N):
+        s = 0.0
+        for j in range(N):
+            s += A_inv[i, j] * rhs[j]
+        du[i] = s
+    scale = 1.0
+    for i in range(vdot.shape[0]):
+        a = abs(vdot[i])
+        if a > scale or a != a:
+            scale = a
+    size = 0.0
+    for i in range(nF):
+        a = abs(du[i])
+        if a > size or a != a:
+            size = a
+        vdot[free[i]] += du[i]
+    return scale, size

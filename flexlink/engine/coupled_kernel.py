@@ -28,7 +28,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.linalg import blas, lapack
+from scipy.linalg import lapack
 
 from ..fe import banded as bd
 from ..transient.response import SimulationError
@@ -39,7 +39,6 @@ __all__ = ["CoupledKernel", "LinkBlock", "impose", "step_coefficients", "wrench_
 
 _dgbtrf, _dgbtrs = lapack.dgbtrf, lapack.dgbtrs
 _dgetrf, _dgetrs = lapack.dgetrf, lapack.dgetrs
-_idamax = blas.idamax
 
 
 def _q_pattern():
@@ -63,11 +62,6 @@ def _q_pattern():
 
 
 _Q0, _Q_IDX = _q_pattern()
-
-
-def _amax(x) -> float:
-    """``max |x|`` (one BLAS call)."""
-    return abs(x[_idamax(x)]) if x.size else 0.0
 
 
 class CoupledKernel:
@@ -490,9 +484,12 @@ class CoupledKernel:
                 self.it_T.append((True, np.ascontiguousarray(T.g), T.gidx.astype(np.int64),
                                   np.asarray(T.s_nodes, dtype=np.int64)))  # fmt: skip
             self.it_Wd.append(np.ascontiguousarray(self.Wd[k]))
-            self.it_Ju.append(self.Ju[k][rows] if self.nF else None)
+            self.it_Ju.append(self.Ju[k][rows] if self.nF else np.zeros((0, 6)))
             self.it_dkin.append(np.ascontiguousarray(self.dkins[k][:, self.u_aug]))
         self.it_SZ = [np.ascontiguousarray(self.SZ[k]) for k in range(len(self.links))]
+        # the robot rows' J_u of every link side by side, (n_F, 6 n_links): one product
+        self.it_Ju = np.ascontiguousarray(np.hstack(self.it_Ju))
+        self.A_inv = np.ascontiguousarray(self.A_inv)
 
     def full_jacobian(self) -> np.ndarray:
         """The Jacobian of the last :meth:`jacobian`, whole and in the model's coordinates:
@@ -625,7 +622,10 @@ class CoupledKernel:
         last_ratio, size = math.inf, 0.0
         du = np.zeros(N)
         ys = [np.empty(L.n) for L in links]
-        om0 = [np.empty(6) for _ in links]
+        om = np.zeros((len(links), 6))  # each link's −W_d y, one row per link
+        om0 = list(om)
+        om_flat = om.reshape(-1)
+        free64 = free.astype(np.int64)
         work = [(np.empty(L.n), np.empty(L.n)) for L in links]
         rhs = np.zeros(N)
         while evaluations < self.max_it:
@@ -651,21 +651,12 @@ class CoupledKernel:
                 for (c, kk), Uck in self.U.items():
                     if kk == k:
                         ys[c] += Uck @ om0[k]  # c is eliminated after k
-            if nF:
-                r = (tau - tau_need)[free]
-                for k in range(len(links)):
-                    r -= self.it_Ju[k] @ om0[k]
-                rhs[:nF] = r
             at = nF
             for k in self.carriers:
                 rhs[at : at + 6] = -(self.Gn[k] @ ys[k])  # ë = G d̈: the held G
                 at += 6
-            if N:
-                du = self.A_inv @ rhs
-            scale = max(_amax(vdot), 1.0)
-            size = _amax(du[:nF]) if nF else 0.0
-            if nF:
-                vdot[free] += du[:nF]
+            scale, size = fn.interface_step(tau, tau_need, free64, self.it_Ju, om_flat,
+                                            self.A_inv, rhs, du, vdot)  # fmt: skip
             ratio = size / (tol * scale)
             for k, L in enumerate(links):
                 has_T, g, gidx, s_nodes = self.it_T[k]
