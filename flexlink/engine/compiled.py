@@ -62,8 +62,7 @@ class LinkData:
         self.hinge_rows = L.hinge_rows if self.has_hinge else np.zeros((L.n, 2 * L.kl + 1))
         self.lin = np.ascontiguousarray(L.lin, dtype=f64)  # (12, n)
         self.q_ptr, self.q_i, self.q_m, self.q_val = _sparse_forms(L.quad_bands, L.n, L.kl)
-        bi = L.inertia
-        self.inert = np.array([bi.mass, *L.S0, *L.J0], dtype=f64)  # m, S0 (3), J0 (6)
+        self.inert = L.inert_vec  # m, S0 (3), J0 (6)
         F, Qb = L.fore, L.quartic
         self.full = F is not None
         if F is None:  # placeholders of the right rank, never read
@@ -232,6 +231,19 @@ def _t2_wrench(kin, d, dd, ddd, lin, q_ptr, q_i, q_m, q_val, inert, out):
             s1 += c * dd[i]
             s2 += c * ddd[i]
         lin3[k, 0], lin3[k, 1], lin3[k, 2] = s0, s1, s2
+    moments_wrench(kin, lin3, qf, inert, out)
+
+
+@_njit
+def moments_wrench(kin, lin3, qf, inert, out):
+    """The wrench ``[f, n]`` on the support by momentum balance, into ``out (6,)``.
+
+    ``lin3 (12, 3)``: the linear parts of ``S``, ``J`` (xx, yy, zz, xy, xz, yz) and
+    ``h`` with ``d``, ``ḋ``, ``d̈``; ``qf (12, 4)``: their bilinear forms ``(d, d)``,
+    ``(ḋ, d)``, ``(d̈, d)``, ``(ḋ, ḋ)``; ``inert``: ``m``, ``S₀`` (3), ``J₀`` (6);
+    ``kin``: the root's 15 kinematics numbers. The one formula both paths use
+    (:func:`~.link_block.wrench_of`).
+    """
     m = inert[0]
     Sx = inert[1] + lin3[0, 0] + 0.5 * qf[0, 0]
     Sy = inert[2] + lin3[1, 0] + 0.5 * qf[1, 0]

@@ -112,6 +112,7 @@ class LinkBlock:
         self.S0 = tuple(inertia.first_moment.tolist())
         J0 = inertia.inertia
         self.J0 = (J0[0, 0], J0[1, 1], J0[2, 2], J0[0, 1], J0[0, 2], J0[1, 2])
+        self.inert_vec = np.array([inertia.mass, *self.S0, *self.J0])  # m, S₀, J₀ (6)
         self.load_rows = np.ascontiguousarray(load_map().T @ model.load_stack)  # (16, n)
         self.lin = inertia.lin  # (12, n)
         self.mass_t = model.mass_band.T
@@ -155,7 +156,6 @@ def wrench_of(L: LinkBlock, kin, d, dd, ddd):
     compact bands with windows of the vectors. Returns ``(w, parts)`` with
     ``parts = (S, Ṡ, J, J̇, h)`` for the Jacobian.
     """
-    bi = L.inertia
     kl, n = L.kl, L.n
     xp = L.xpad
     xp[0, kl : kl + n], xp[1, kl : kl + n], xp[2, kl : kl + n] = d, dd, ddd
@@ -166,47 +166,21 @@ def wrench_of(L: LinkBlock, kin, d, dd, ddd):
     X3 = L.X3
     X3[:, 0], X3[:, 1], X3[:, 2] = d, dd, ddd
     lin = L.lin @ X3  # (12, 3)
-    l0, l1, l2 = lin.T.tolist()  # the linear parts with d, ḋ, d̈
-    q0, q1, q2, q3 = qf.T.tolist()  # the forms (d,d), (ḋ,d), (d̈,d), (ḋ,ḋ)
-    S0x, S0y, S0z = L.S0
-    Sx, Sy, Sz = S0x + l0[0] + 0.5 * q0[0], S0y + l0[1] + 0.5 * q0[1], S0z + l0[2] + 0.5 * q0[2]
-    sx, sy, sz = l1[0] + q1[0], l1[1] + q1[1], l1[2] + q1[2]
-    ssx, ssy, ssz = l2[0] + q2[0] + q3[0], l2[1] + q2[1] + q3[1], l2[2] + q2[2] + q3[2]
-    Je = [l0[k] + 0.5 * q0[k] for k in range(3, 9)]  # xx, yy, zz, xy, xz, yz
-    Jd = [l1[k] + q1[k] for k in range(3, 9)]
-    hx, hy, hz = l1[9] + q1[9], l1[10] + q1[10], l1[11] + q1[11]
-    hdx = l2[9] + q2[9] + q3[9]
-    hdy = l2[10] + q2[10] + q3[10]
-    hdz = l2[11] + q2[11] + q3[11]
-    J0 = L.J0
-    Jxx, Jyy, Jzz = J0[0] + Je[0], J0[1] + Je[1], J0[2] + Je[2]
-    Jxy, Jxz, Jyz = J0[3] + Je[3], J0[4] + Je[4], J0[5] + Je[5]
-    _, _, _, wx, wy, wz, Ax, Ay, Az, ax_, ay_, az_, gx, gy, gz = kin.tolist()
-    Ax, Ay, Az = Ax - gx, Ay - gy, Az - gz
-    m = bi.mass
-    # ω × S, ω × (ω × S), ω × Ṡ, α × S
-    cx, cy, cz = wy * Sz - wz * Sy, wz * Sx - wx * Sz, wx * Sy - wy * Sx
-    fx = -m * Ax - (ay_ * Sz - az_ * Sy) - (wy * cz - wz * cy) - 2.0 * (wy * sz - wz * sy) - ssx
-    fy = -m * Ay - (az_ * Sx - ax_ * Sz) - (wz * cx - wx * cz) - 2.0 * (wz * sx - wx * sz) - ssy
-    fz = -m * Az - (ax_ * Sy - ay_ * Sx) - (wx * cy - wy * cx) - 2.0 * (wx * sy - wy * sx) - ssz
-    # J ω, J α, J̇ ω
-    Jwx = Jxx * wx + Jxy * wy + Jxz * wz
-    Jwy = Jxy * wx + Jyy * wy + Jyz * wz
-    Jwz = Jxz * wx + Jyz * wy + Jzz * wz
-    Jax = Jxx * ax_ + Jxy * ay_ + Jxz * az_
-    Jay = Jxy * ax_ + Jyy * ay_ + Jyz * az_
-    Jaz = Jxz * ax_ + Jyz * ay_ + Jzz * az_
-    Jdx = Jd[0] * wx + Jd[3] * wy + Jd[4] * wz
-    Jdy = Jd[3] * wx + Jd[1] * wy + Jd[5] * wz
-    Jdz = Jd[4] * wx + Jd[5] * wy + Jd[2] * wz
-    nx = -(Sy * Az - Sz * Ay) - Jax - (wy * Jwz - wz * Jwy) - Jdx - hdx - (wy * hz - wz * hy)
-    ny = -(Sz * Ax - Sx * Az) - Jay - (wz * Jwx - wx * Jwz) - Jdy - hdy - (wz * hx - wx * hz)
-    nz = -(Sx * Ay - Sy * Ax) - Jaz - (wx * Jwy - wy * Jwx) - Jdz - hdz - (wx * hy - wy * hx)
-    S = np.array((Sx, Sy, Sz))
-    J = np.array(((Jxx, Jxy, Jxz), (Jxy, Jyy, Jyz), (Jxz, Jyz, Jzz)))
-    J_dot = np.array(((Jd[0], Jd[3], Jd[4]), (Jd[3], Jd[1], Jd[5]), (Jd[4], Jd[5], Jd[2])))
-    parts = (S, np.array((sx, sy, sz)), J, J_dot, np.array((hx, hy, hz)))
-    return np.array((fx, fy, fz, nx, ny, nz)), parts
+    from . import compiled  # numba, the engine extra
+
+    w = np.empty(6)
+    compiled.moments_wrench(kin, lin, np.ascontiguousarray(qf), L.inert_vec, w)
+    S = L.inert_vec[1:4] + lin[:3, 0] + 0.5 * qf[:3, 0]
+    S_dot = lin[:3, 1] + qf[:3, 1]
+    Jv = L.inert_vec[4:10] + lin[3:9, 0] + 0.5 * qf[3:9, 0]  # xx, yy, zz, xy, xz, yz
+    Jd = lin[3:9, 1] + qf[3:9, 1]
+    h = lin[9:12, 1] + qf[9:12, 1]
+    return w, (S, S_dot, _sym(Jv), _sym(Jd), h)
+
+
+def _sym(j6) -> np.ndarray:
+    """The symmetric 3 × 3 of ``(xx, yy, zz, xy, xz, yz)``."""
+    return np.array(((j6[0], j6[3], j6[4]), (j6[3], j6[1], j6[5]), (j6[4], j6[5], j6[2])))
 
 
 def wrench_derivatives(L, kin, parts, Y, cd, cv):
