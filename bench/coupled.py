@@ -76,7 +76,7 @@ def main() -> None:
         wall_1 = min(wall_1, time.perf_counter() - t0)
     print("planar two-link arm, 10-element flexible forearm, dt = 1 ms, 1 s")
     print(f"  two-way coupled, torque-driven  {steps / wall:10,.0f} steps/s  (target >= 5,000; "
-          f"{np.mean(counts[1:]):.2f} residuals and {jacobians[-1] / len(jacobians):.2f} "
+          f"{np.mean(counts[1:]):.2f} residuals and {jacobians[-1] / len(jacobians):.3f} "
           "Jacobians per step)")  # fmt: skip
     print(f"  one-way, prescribed motion      {steps / wall_1:10,.0f} steps/s  "
           f"(coupled / one-way = {wall_1 / wall:.2f})")  # fmt: skip

@@ -637,18 +637,18 @@ class CoupledIntegrator:
         skipped it.
         """
         rec = self._recorder
-        with rec.with_current(self.t, self._row(), [tuple(k) for k in self._node_kinematics()]):
+        with rec.with_current(self.t, self._row(), [k.tolist() for k in self._node_kinematics()]):
             return self._result_of(rec, rec.count)
 
     def snapshot(self):
         """The current state alone as a one-output ``RobotResult`` (what a live viewer draws)."""
         rec = Recorder((self._width,), 0, 1, None, kin_width=15 * len(self._links))
-        rec.record(self.t, self._row(), [tuple(k) for k in self._node_kinematics()])
+        rec.record(self.t, self._row(), [k.tolist() for k in self._node_kinematics()])
         return self._result_of(rec, 1, torques=False)
 
     def _record(self) -> None:
         """Store the current state and the links' kinematics (at the node) as an output."""
-        self._recorder.record(self.t, self._row(), [tuple(k) for k in self._node_kinematics()])
+        self._recorder.record(self.t, self._row(), [k.tolist() for k in self._node_kinematics()])
 
     def view(self):
         """The kinematic augmented model (every frame on its tip), built on first use."""

@@ -82,7 +82,7 @@ def joint_of_q(model, q_index: int) -> str:
 def effort_events(model, tau, free_idx, t: float, lims: JointLimits | None = None):
     """``(events, over)``: the free joints whose applied torque passes its effort limit."""
     lim = (lims or JointLimits.of(model)).effort
-    if lim.size != tau.size:
+    if lim.size != tau.size or not _beyond(tau.tolist(), lim.tolist()):
         return [], np.zeros(0, dtype=int)
     over = free_idx[np.flatnonzero((np.abs(tau) > lim)[free_idx])]
     events = [LimitEvent(t, joint_of(model, i), "effort", float(tau[i]), float(lim[i]))
@@ -103,6 +103,11 @@ def motion_events(model, q, v, t: float, lims: JointLimits | None = None) -> lis
     events = []
     lims = lims or JointLimits.of(model)
     vlim = lims.velocity
+    inside = not _beyond(v.tolist(), vlim.tolist()) and (
+        lims.lower.size != q.size or _within(q.tolist(), lims.lower.tolist(), lims.upper.tolist())
+    )
+    if inside:  # the common case, in plain floats (a step's few joints)
+        return events
     for i in np.flatnonzero(np.abs(v) > vlim):
         events.append(LimitEvent(t, joint_of(model, i), "velocity", float(v[i]), float(vlim[i])))
     lo, hi = lims.lower, lims.upper
@@ -111,3 +116,13 @@ def motion_events(model, q, v, t: float, lims: JointLimits | None = None) -> lis
             lim = lo[i] if q[i] < lo[i] else hi[i]
             events.append(LimitEvent(t, joint_of_q(model, i), "position", float(q[i]), float(lim)))
     return events
+
+
+def _beyond(x: list, lim: list) -> bool:
+    """Whether some ``|x_i| > lim_i`` (or is NaN against a finite limit: not within)."""
+    return any(not abs(a) <= b for a, b in zip(x, lim, strict=True) if b == b)
+
+
+def _within(q: list, lo: list, hi: list) -> bool:
+    """Whether every ``lo_i <= q_i <= hi_i``."""
+    return all(a <= x <= b for x, a, b in zip(q, lo, hi, strict=True))
