@@ -144,3 +144,22 @@ def test_tip_map_rates_are_the_derivatives_of_its_coordinates(robot_name, link):
         for i in range(n)
     ])  # fmt: skip
     assert np.abs(fd_G - G).max() <= 1e-6 * np.abs(G).max()
+
+
+def test_without_numba_the_message_names_the_extra():
+    # A fresh interpreter where `import numba` fails: the first coupled run says which
+    # extra installs it (and `import flexlink` itself does not need it, tests/test_layers).
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; sys.modules['numba'] = None\n"
+        "import numpy as np, flexlink as fl\n"
+        "robot = fl.robots.load('planar_two_link')\n"
+        "try:\n"
+        "    fl.simulate_robot(robot, t_end=0.002, dt=1e-3, torques=np.zeros(2))\n"
+        "except ImportError as exc:\n"
+        "    print(exc)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert 'pip install "flexlink[engine]" (numba==0.68.1)' in done.stdout, done.stderr
