@@ -532,6 +532,20 @@ def axial_apply_t(R, g, gidx, s_nodes, out):
 
 
 @_njit
+def axial_apply_t_cols(R, g, gidx, s_nodes, out):
+    """``out = Tᵀ R`` column by column, ``R`` and ``out`` ``(n, k)``."""
+    n, k = R.shape
+    col = np.empty(n)
+    res = np.empty(n)
+    for j in range(k):
+        for i in range(n):
+            col[i] = R[i, j]
+        axial_apply_t(col, g, gidx, s_nodes, res)
+        for i in range(n):
+            out[i, j] = res[i]
+
+
+@_njit
 def axial_apply(Y, g, gidx, s_nodes, out):
     """``out = T Y`` (``Y (n,)``, not ``out`` itself): the transform back to the model's
     coordinates."""

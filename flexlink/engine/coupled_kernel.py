@@ -398,11 +398,11 @@ class CoupledKernel:
                 blocks[k][0] = blocks[k][0] + L.fore.step_terms(ds[L.name], c_el)
                 blocks[k][0] += cd * (L.quartic.hessian(ds[L.name])
                                       + L.fore.tension_band(pre[k][5]))  # fmt: skip
-                blocks[k][1] = T.apply_t(blocks[k][1])
-                Wds[k] = T.apply_t(Wds[k].T).T
+                blocks[k][1] = self._apply_t(T, blocks[k][1])
+                Wds[k] = self._apply_t(T, Wds[k].T).T
             if L.tip is not None:
                 G = self._tips[k][3]
-                self.Gn[k] = T.apply_t(G.T).T if k in self.T else G
+                self.Gn[k] = self._apply_t(T, G.T).T if k in self.T else G
         self.raw["B"] = [blk[0].copy() for blk in blocks]
         if not eliminate:
             self.dkins = dkins
@@ -469,6 +469,15 @@ class CoupledKernel:
             self.P_u = dtau_du[rows]
             self.P_w = [Ju[k][rows] for k in range(len(links))]
         self.jacobians += 1
+
+    def _apply_t(self, T, R: np.ndarray) -> np.ndarray:
+        """``Tᵀ R`` for a block ``R (n, k)`` (compiled: :meth:`AxialTransform.apply_t`)."""
+        R = np.ascontiguousarray(R, dtype=float)
+        out = np.empty_like(R)
+        if R.shape[1]:
+            self.fn.axial_apply_t_cols(R, np.ascontiguousarray(T.g), T.gidx.astype(np.int64),
+                                       np.asarray(T.s_nodes, dtype=np.int64), out)  # fmt: skip
+        return out
 
     def _iteration_arrays(self) -> None:
         """What each Newton iteration reads, laid out once per Jacobian for the compiled
