@@ -108,10 +108,11 @@ class LinkData:
         self.out_r = np.zeros(L.n)
         self.out_w = np.zeros(6)
 
-    def residual(self, kin, d, dd, ddd):
-        """``(R_b (n,), w (6,))`` at one iterate: :func:`link_residual` on this link."""
-        link_residual(kin, d, dd, ddd, *self.args, self.out_r, self.out_w)
-        return self.out_r.copy(), self.out_w.copy()
+    def residual(self, kin, d, dd, ddd, rows: bool = True):
+        """``(R_b (n,), w (6,))`` at one iterate: :func:`link_residual` on this link
+        (``rows`` False: the wrench only, ``R_b`` None)."""
+        link_residual(kin, d, dd, ddd, *self.args, rows, self.out_r, self.out_w)
+        return (self.out_r.copy() if rows else None), self.out_w.copy()
 
 
 def _sparse_rows(rows: np.ndarray):
@@ -285,7 +286,7 @@ def moments_wrench(kin, lin3, qf, inert, out):
 
 @_njit
 def _foreshortening(kin, d, dd, ddd, S, S_cols, S_rows, p_row, p_w, gidx, m_el, Nc, m_tip,
-                    has_tip, nq, Q, rows_out, w_out):  # fmt: skip
+                    has_tip, nq, Q, rows, rows_out, w_out):  # fmt: skip
     """``T₃ + T₄``'s beam rows (added to ``rows_out``) and moment (added to ``w_out[3:]``):
     :meth:`~flexlink.analysis.foreshortening.ForeshorteningInertia.evaluate`."""
     n = d.shape[0]
@@ -391,6 +392,11 @@ def _foreshortening(kin, d, dd, ddd, S, S_cols, S_rows, p_row, p_w, gidx, m_el, 
             for j in range(3):
                 Mu[i, j] += ut[i, 0] * f3_tip[j]
             qv[i] += m_tip * rt0 * (a1t[i] + a2t[i])
+    w_out[3] += Mu[2, 1] - Mu[1, 2]
+    w_out[4] += Mu[0, 2] - Mu[2, 0] + qv[2]
+    w_out[5] += Mu[1, 0] - Mu[0, 1] - qv[1]
+    if not rows:
+        return
     # the rows: Σ_g [Φ_gᵀ m a₂ + c_g ∂r₂ₓ,g/∂d] (each slope point's weight t)
     tail = c_tip
     vec = np.zeros((n_el, ne))
@@ -424,9 +430,6 @@ def _foreshortening(kin, d, dd, ddd, S, S_cols, S_rows, p_row, p_w, gidx, m_el, 
             g = gidx[e, a]
             if g < n:
                 rows_out[g] += vec[e, a]
-    w_out[3] += Mu[2, 1] - Mu[1, 2]
-    w_out[4] += Mu[0, 2] - Mu[2, 0] + qv[2]
-    w_out[5] += Mu[1, 0] - Mu[0, 1] - qv[1]
 
 
 @_njit
@@ -462,7 +465,7 @@ def _quartic_gradient(d, slope_v, slope_w, curv_v, curv_w, root_v, root_w, W, id
 def link_residual(kin, d, dd, ddd, r_ptr, r_col, r_val, nu, coef_map, load_rows, rayleigh,
                   elastic, hinge_rows, has_hinge, lin, q_ptr, q_i, q_m, q_val, inert, full, S,
                   S_cols, S_rows, p_row, p_w, gidx, m_el, Nc, m_tip, has_tip, nq, Q, slope_v,
-                  slope_w, curv_v, curv_w, root_v, root_w, W, idx, out_rows,
+                  slope_w, curv_v, curv_w, root_v, root_w, W, idx, rows, out_rows,
                   out_wrench):  # fmt: skip
     """One link's beam rows and its wrench on the support at one iterate.
 
@@ -475,12 +478,17 @@ def link_residual(kin, d, dd, ddd, r_ptr, r_col, r_val, nu, coef_map, load_rows,
     """
     q16 = np.empty(16)
     _q16(kin, q16)
+    _t2_wrench(kin, d, dd, ddd, lin, q_ptr, q_i, q_m, q_val, inert, out_wrench)
+    if not rows:  # the wrench only (the torques at a state, not a Newton iterate)
+        if full:
+            _foreshortening(kin, d, dd, ddd, S, S_cols, S_rows, p_row, p_w, gidx, m_el, Nc,
+                            m_tip, has_tip, nq, Q, False, out_rows, out_wrench)  # fmt: skip
+        return
     _t2_rows(q16, d, dd, ddd, r_ptr, r_col, r_val, nu, coef_map, load_rows, rayleigh, elastic,
              hinge_rows, has_hinge, out_rows)  # fmt: skip
-    _t2_wrench(kin, d, dd, ddd, lin, q_ptr, q_i, q_m, q_val, inert, out_wrench)
     if full:
         _foreshortening(kin, d, dd, ddd, S, S_cols, S_rows, p_row, p_w, gidx, m_el, Nc, m_tip,
-                        has_tip, nq, Q, out_rows, out_wrench)  # fmt: skip
+                        has_tip, nq, Q, True, out_rows, out_wrench)  # fmt: skip
         _quartic_gradient(d, slope_v, slope_w, curv_v, curv_w, root_v, root_w, W, idx, out_rows)
 
 

@@ -189,13 +189,13 @@ class CoupledKernel:
         for L, fast in zip(links, self.compiled, strict=True):
             kin = self._kinematics(L)
             if not derivatives:
-                R_b, wrench = fast.residual(kin, ds[L.name], dds[L.name], ddds[L.name])
-                if L.modal is not None:
+                R_b, wrench = fast.residual(kin, ds[L.name], dds[L.name], ddds[L.name], need_rows)
+                if L.modal is not None and need_rows:
                     Um, Dm = L.modal
                     R_b += Um @ (Dm * (dds[L.name] @ Um))
                 self._load_support(L, wrench)
                 kins.append(kin)
-                R_bs.append(R_b if need_rows else None)
+                R_bs.append(R_b)
                 continue
             wx, wy, wz = kin[3], kin[4], kin[5]
             A = kin[6:9] - kin[12:15]

@@ -88,6 +88,12 @@ def test_compiled_residual_equals_the_numpy_path(name):
             assert np.array_equal(ref[2][k], got[2][k])  # the kinematics: the same numbers
         # the robot's torques through rnea with those wrenches
         assert np.abs(got[0] - ref[0]).max() <= 1e-12 * np.abs(ref[0]).max()
+        # the torques and wrenches only (the outputs' torques): the same numbers
+        only = kernel.residual(q, v, vdot, ds, dds, ddds, need_rows=False)
+        assert np.abs(only[0] - ref[0]).max() <= 1e-12 * np.abs(ref[0]).max()
+        for L in kernel.links:
+            w0, w1 = w_ref[L.name], kernel.wrenches[L.name]
+            assert np.abs(w1 - w0).max() <= 1e-12 * np.abs(w0).max(), (name, L.name)
 
 
 def test_compiled_band_solve_equals_lapack():
