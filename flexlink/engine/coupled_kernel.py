@@ -95,7 +95,7 @@ class CoupledKernel:
         for _ in range(model.njoints):
             self.fext.append(pin.Force.Zero())
         self.links = links
-        # each link's residual in one compiled pass (without numba: the numpy path)
+        # each link's residual in one compiled pass (numba: engine/compiled.py)
         self.fn = compiled
         self.compiled = [compiled.LinkData(L) for L in links]
         # the links downstream first (for the elimination), and who carries whom
@@ -463,11 +463,6 @@ class CoupledKernel:
             self.A_inv = np.zeros((0, 0))
         self.dkins = dkins
         self._iteration_arrays()
-        # for prescribed joints: their torque's change along u and the wrenches
-        if self.pres.size:
-            rows = self.robot_v[self.pres]
-            self.P_u = dtau_du[rows]
-            self.P_w = [Ju[k][rows] for k in range(len(links))]
         self.jacobians += 1
 
     def _apply_t(self, T, R: np.ndarray) -> np.ndarray:
