@@ -781,11 +781,11 @@ LIGHT_RATIO = 1e3
 THETA_REBUILD = 0.3
 
 #: Residual evaluations in a step above which the next step rebuilds its Jacobian. A
-#: rebuild costs 40–50 compiled residuals (1.6 ms against 37 µs on the planar arm: the
-#: derivatives of the kinematics, rnea and every beam term, in numpy): a held Jacobian
-#: that has aged by a few steps and needs a third or fourth residual is still the cheaper
-#: one (the planar arm: 2.9 residuals and 0.005 rebuilds per step against 2.1 and 0.07
-#: when three residuals rebuilt; the Panda under computed torque 20 % less time).
+#: rebuild costs 25–30 compiled residuals (measured in one process, BLAS on one thread as
+#: in a run: the derivatives of the kinematics, rnea and every beam term, in numpy): a
+#: held Jacobian that has aged by a few steps and needs a third or fourth residual is
+#: still the cheaper one (the planar arm: 2.9 residuals and 0.005 rebuilds per step
+#: against 2.1 and 0.07 when three residuals rebuilt; the Panda 20 % less time).
 EVALUATIONS_REBUILD = 4
 
 
