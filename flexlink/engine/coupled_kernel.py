@@ -666,7 +666,9 @@ class CoupledKernel:
                 has_T, g, gidx, s_nodes = self.it_T[k]
                 big, top = fn.update(ys[k], self.it_SZ[k], du, has_T, g, gidx, s_nodes,
                                      ddds[L.name], *work[k])  # fmt: skip
-                ratio = max(ratio, big / (tol * (top + scale * L.length + 9.81)))
+                r = big / (tol * (top + scale * L.length + 9.81))
+                if not r <= ratio:  # a NaN wins (max() would keep the finite one)
+                    ratio = r
             if math.isfinite(last_ratio):
                 theta = ratio / last_ratio
             if DEBUG:
