@@ -28,13 +28,18 @@ except ImportError as exc:  # pragma: no cover - the engine extra installs it
         f'"flexlink[engine]" (numba==0.68.1) ({exc})'
     ) from exc
 
-__all__ = ["LinkData", "link_residual"]
+__all__ = [
+    "LinkData", "axial_apply", "axial_apply_t", "axial_apply_t_cols", "band_solve",
+    "eliminate", "interface_step", "link_residual", "moments_wrench", "root_kinematics",
+    "tip_evaluate", "update",
+]  # fmt: skip
 
 
 def _njit(fn):
-    # reassociation and contraction let the sums vectorise; no "no NaN" or "no inf"
-    # assumption, so a non-finite state still propagates as numpy would
-    return numba.njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})(fn)
+    # reassociation and contraction let the sums vectorise. Neither "no NaN", "no inf" nor
+    # "no signed zeros" is assumed: with the last LLVM would fold (x + y) − x to y, which
+    # turns an inf or a NaN into a finite number; without it a non-finite state propagates
+    return numba.njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})(fn)
 
 
 class LinkData:
@@ -122,6 +127,8 @@ def _sparse_rows(rows: np.ndarray):
     n, nu, width = rows.shape
     kl = (width - 1) // 2
     i, c, k = np.nonzero(rows)  # in C order: by i, then c, then k
+    inside = (i + k - kl >= 0) & (i + k - kl < n)  # the corners pair with padding
+    i, c, k = i[inside], c[inside], k[inside]
     ptr = np.zeros(n * nu + 1, dtype=np.int64)
     np.add.at(ptr, 1 + i * nu + c, 1)
     return np.cumsum(ptr), (i + k - kl).astype(np.int64), rows[i, c, k].astype(np.float64)
@@ -134,10 +141,13 @@ def _sparse_forms(quad_bands: np.ndarray, n: int, kl: int):
     width = 2 * kl + 1
     part, flat = np.nonzero(quad_bands)
     i, j = np.divmod(flat, width)
+    m = i + j - kl
+    inside = (m >= 0) & (m < n)  # a band's corners pair with the padding's zeros
+    part, flat, i, m = part[inside], flat[inside], i[inside], m[inside]
     ptr = np.zeros(13, dtype=np.int64)
     np.add.at(ptr, 1 + part, 1)
     val = quad_bands[part, flat].astype(np.float64)
-    return np.cumsum(ptr), i.astype(np.int64), (i + j - kl).astype(np.int64), val
+    return np.cumsum(ptr), i.astype(np.int64), m.astype(np.int64), val
 
 
 def _pattern(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -127,7 +127,7 @@ class CoupledIntegrator:
         What a joint passing its URDF effort, velocity or position limit does:
         an event in the result and a warning (default), an error, the applied
         torque clipped to the effort limit (velocity and position warned), or
-        nothing.
+        nothing. The limits are the robot model's when the integrator is built.
     output_every : int
         Record every this many steps; :meth:`result` adds the current state.
     tol, max_iterations

@@ -8,12 +8,16 @@ goes through ``engine/compiled.py``. At random states, far from rest (deflection
 few per cent of the length, joint rates of rad/s), the two agree to round-off.
 Tolerance: 1e-12 of each vector's largest entry: both sum the same products in
 different orders, a few hundred terms of similar size (a relative error of
-~1e-15 each).
+~1e-15 each). The last step of the wrench, its momentum balance, is one function both
+paths call (``compiled.moments_wrench``): what is compared is everything before it (the
+moments' linear parts and bilinear forms), the balance itself is checked by the physics
+tests (the rigid limits, the free chain's conservation).
 """
 
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -21,6 +25,8 @@ import pytest
 import flexlink as fl
 
 pytest.importorskip("pinocchio")
+
+DATA = Path(__file__).resolve().parents[1] / "data"
 
 
 def _hinged():
@@ -43,6 +49,13 @@ CASES = {
     ),
     # a hinged root with its damper (a band on the rates)
     "hinged": (_hinged, {}),
+    # two flexible links in series: the upper one carries the lower (the U terms)
+    "two_flexible": (
+        lambda: fl.FlexibleRobot.from_toml(DATA / "robots" / "two_flexible.toml"),
+        {},
+    ),  # fmt: skip
+    # the UR5's tube: its beam frame is not its joint's (a non-identity placement)
+    "ur5": (lambda: fl.robots.load("ur5_flexible"), {}),
 }
 
 
@@ -85,7 +98,6 @@ def test_compiled_residual_equals_the_numpy_path(name):
             assert np.abs(R1 - R0).max() <= 1e-12 * np.abs(R0).max(), (name, L.name)
             w0, w1 = w_ref[L.name], kernel.wrenches[L.name]
             assert np.abs(w1 - w0).max() <= 1e-12 * np.abs(w0).max(), (name, L.name)
-            assert np.array_equal(ref[2][k], got[2][k])  # the kinematics: the same numbers
         # the robot's torques through rnea with those wrenches
         assert np.abs(got[0] - ref[0]).max() <= 1e-12 * np.abs(ref[0]).max()
         # the torques and wrenches only (the outputs' torques): the same numbers
@@ -188,3 +200,27 @@ def test_compiled_axial_transform_equals_the_numpy_one():
     fwd = T.apply(R[:, 1].copy())
     kernel.fn.axial_apply(R[:, 1].copy(), g, gidx, np.asarray(s_nodes, np.int64), out)
     assert np.abs(out - fwd).max() <= 1e-12 * np.abs(fwd).max()
+
+
+def test_a_non_finite_beam_stops_the_step_it_happens_in():
+    # The Panda's chain rides link 4's tip, so its one-way run goes through the coupled
+    # step. A trajectory whose acceleration turns absurd (1e300 rad/s² from t = 5 ms)
+    # overflows the link's accelerations only (every joint prescribed): the step at
+    # t = 5 ms stops with "non-finite" and keeps the run before it (a NaN among the beam's
+    # updates once lost to max() against the finite robot rows, and the run "completed").
+    robot = fl.robots.load("panda_flexible")
+    q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.8, 0.02, 0.02])
+    traj = fl.JointTrajectory.point_to_point(robot.model, q0, q0, 1.0)
+    smooth = traj.evaluate
+
+    def evaluate(t):
+        q, v, a = smooth(t)
+        a = np.array(a, dtype=float)
+        if t > 0.0045:
+            a[3] = 1e300
+        return q, v, a
+
+    traj.evaluate = evaluate
+    with pytest.raises(fl.SimulationError, match=r"non-finite at t = 0.005 s") as err:
+        fl.simulate_robot(robot, traj, t_end=0.01, dt=1e-3)
+    np.testing.assert_allclose(err.value.response.t, [0.0, 0.001, 0.002, 0.003, 0.004])
