@@ -7,6 +7,7 @@ helpers and ``oracles.py`` by module name: tests/ goes on the path here.
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -61,6 +62,18 @@ def arm():
     """The Pinocchio model of the shipped planar two-link arm (``planar_two_link``)."""
     pytest.importorskip("pinocchio")
     return fl.robots.load("planar_two_link").model
+
+
+def residual_vibration(robot, traj, t_after=1.0):
+    """The planar arm's forearm: its largest tip deflection ``|v|`` (m) in the ``t_after``
+    seconds after the move ``traj`` ends (one-way run at 1 ms)."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = fl.simulate_robot(robot, traj, t_end=traj.t1 + t_after, dt=1e-3)
+    v = res.responses["forearm"].tip("v")
+    return float(np.abs(v[res.t >= traj.t1]).max())
 
 
 def planar_arm(E=70e9, n_elements=8, **extra):

@@ -5,10 +5,9 @@ vibration after the move, as for the shapers), the rigid model's ``rnea`` along 
 returned trajectory against the limits, and the residual ratio's closed form.
 """
 
-import warnings
-
 import numpy as np
 import pytest
+from conftest import residual_vibration
 
 import flexlink as fl
 
@@ -16,15 +15,6 @@ pin = pytest.importorskip("pinocchio", reason="the engine extra (pin) is not ins
 
 Q0, Q1 = [0.0, 0.3], [0.3, 0.1]
 MODE = "forearm bend 1 (y)"
-
-
-def _residual(robot, traj, t_after=1.0):
-    """The forearm's largest tip deflection ``|v|`` after the move ends (one-way run)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        res = fl.simulate_robot(robot, traj, t_end=traj.t1 + t_after, dt=1e-3)
-    v = res.responses["forearm"].tip("v")
-    return float(np.abs(v[res.t >= traj.t1]).max())
 
 
 def test_the_fastest_move_beats_the_shaped_quintic_at_the_same_limits():
@@ -65,9 +55,9 @@ def test_the_fastest_move_beats_the_shaped_quintic_at_the_same_limits():
         robot.model, Q0, Q1, fast.shaped_duration - zvd.duration, shaper=zvd
     )
     quintic = fl.JointTrajectory.point_to_point(robot.model, Q0, Q1, fast.duration)
-    r_fast = _residual(robot, traj)
-    assert _residual(robot, quintic) / r_fast >= 20.0
-    assert r_fast <= 2.0 * _residual(robot, shaped)
+    r_fast = residual_vibration(robot, traj)
+    assert residual_vibration(robot, quintic) / r_fast >= 20.0
+    assert r_fast <= 2.0 * residual_vibration(robot, shaped)
 
 
 def test_with_loose_limits_the_shaped_quintic_is_the_move():

@@ -18,16 +18,17 @@ import flexlink as fl
 pin = pytest.importorskip("pinocchio")
 
 
-def hinged_hub(k: float):
+def hinged_hub(k: float, c: float = 0.0):
     """The shipped hub (beam root 0.3 m from the axis) with a stiff 10 m beam on a flap
-    hinge with spring ``k``, no gravity: a FlexibleRobot built in code from the file's."""
+    hinge with spring ``k`` and damper ``c``, no gravity: a FlexibleRobot built in code
+    from the file's."""
     robot = fl.robots.load("hub_beam")
     spec = dict(robot.link("beam").info["spec"])
     spec["table"] = dict(spec["table"], EI_y=1.4e9, EI_z=1.4e9, EA=2.8e11)  # rigid
     spec["n_elements"] = 6
     stiff = fl.FlexibleRobot.from_urdf(fl.robots.directory() / "hub_beam.urdf", [spec])
     link = stiff.link("beam")
-    hinge = fl.RootHinge(flap=True, flap_spring=k)
+    hinge = fl.RootHinge(flap=True, flap_spring=k, flap_damper=c)
     link = dataclasses.replace(link, model=fl.BeamModel(link.beam, root=hinge))
     robot = fl.FlexibleRobot(stiff.model, [link], name="hinged_hub")
     robot.model.gravity = pin.Motion.Zero()
@@ -83,12 +84,7 @@ def test_a_hinge_damper_decays_one_way_and_two_way():
     # the flap barely moves the hub (the hub's speed changes by O(β₀²) = 1e-6), so the
     # same envelope holds there.
     k, c, Omega, e, L, m = 2000.0, 50.0, 2.0, 0.3, 10.0, 1.2
-    robot, link = hinged_hub(k)
-    link = dataclasses.replace(
-        link, model=fl.BeamModel(link.beam, root=fl.RootHinge(flap=True, flap_spring=k,
-                                                              flap_damper=c))
-    )  # fmt: skip
-    robot = fl.FlexibleRobot(robot.model, [link])
+    robot, link = hinged_hub(k, c)
     inertia = m * L**3 / 3
     w = math.sqrt(k / inertia + Omega**2 * (1 + 1.5 * e / L))
     zeta = c / (2 * inertia * w)
@@ -126,12 +122,7 @@ def test_robot_modes_at_rest_carry_the_hinge_damper():
     # stiff: its own flexibility shifts ω by (ω/ω₁)² ~ 1e-6). The linear model's C at
     # rest is the dampers' alone; before, it was left out there (ζ = 0).
     k, c, L, m = 2000.0, 50.0, 10.0, 1.2
-    robot, link = hinged_hub(k)
-    link = dataclasses.replace(
-        link, model=fl.BeamModel(link.beam, root=fl.RootHinge(flap=True, flap_spring=k,
-                                                              flap_damper=c))
-    )  # fmt: skip
-    robot = fl.FlexibleRobot(robot.model, [link])
+    robot, link = hinged_hub(k, c)
     inertia = m * L**3 / 3
     modes = fl.robot_modes(robot, [0.0], locked=[robot.model.names[1]], n=2)
     zeta = c / (2 * math.sqrt(k * inertia))

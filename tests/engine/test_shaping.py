@@ -6,10 +6,9 @@ Singhose et al. 1994); one-way runs of the planar two-link arm along shaped and
 unshaped moves (its forearm's residual tip vibration after the move).
 """
 
-import warnings
-
 import numpy as np
 import pytest
+from conftest import residual_vibration
 
 import flexlink as fl
 
@@ -44,15 +43,6 @@ def test_shapers_cancel_their_mode(zeta):
         fl.shaper("ZVD", frequencies=[1.0, 2.0])
 
 
-def _residual(robot, traj, t_after=1.0):
-    """The forearm's largest tip deflection ``|v|`` after the move ends (one-way run)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        res = fl.simulate_robot(robot, traj, t_end=traj.t1 + t_after, dt=1e-3)
-    v = res.responses["forearm"].tip("v")
-    return float(np.abs(v[res.t >= traj.t1]).max())
-
-
 def test_zvd_on_a_small_move_cuts_the_residual_vibration():
     # Oracle: one-way runs of the planar arm (its joints prescribed: the forearm clamped
     # at the elbow, 2.144 Hz, fl.robot_modes with the joints locked), 0.3 and -0.2 rad
@@ -69,10 +59,10 @@ def test_zvd_on_a_small_move_cuts_the_residual_vibration():
     shaped = fl.JointTrajectory.point_to_point(robot.model, q0, [0.3, 0.1], 0.8, shaper=zvd)
     assert shaped.t1 == pytest.approx(0.8 + zvd.duration, abs=1e-3)
     np.testing.assert_allclose(shaped(0.5)[0], traj.shaped(zvd)(0.5)[0], rtol=0, atol=1e-12)
-    unshaped = _residual(robot, traj)
-    assert unshaped / _residual(robot, shaped) >= 20.0
+    unshaped = residual_vibration(robot, traj)
+    assert unshaped / residual_vibration(robot, shaped) >= 20.0
     off = fl.shaper("ZVD", frequencies=1.1 * modes.frequency_hz[k])
-    assert unshaped / _residual(robot, traj.shaped(off)) >= 5.0
+    assert unshaped / residual_vibration(robot, traj.shaped(off)) >= 5.0
 
 
 def test_configuration_dependent_shaping_beats_the_fixed_shaper_on_the_full_move():
@@ -90,9 +80,9 @@ def test_configuration_dependent_shaping_beats_the_fixed_shaper_on_the_full_move
     fixed = fl.shaper("ZVD", modes=mm.modes[0], mode=k)
     following = fl.shaper("ZVD", modes=mm, mode=k)
     assert "following" in repr(following)
-    unshaped = _residual(robot, traj)
-    ratio_fixed = unshaped / _residual(robot, traj.shaped(fixed))
-    ratio_following = unshaped / _residual(robot, traj.shaped(following))
+    unshaped = residual_vibration(robot, traj)
+    ratio_fixed = unshaped / residual_vibration(robot, traj.shaped(fixed))
+    ratio_following = unshaped / residual_vibration(robot, traj.shaped(following))
     assert 5.0 < ratio_fixed < 20.0
     assert ratio_following >= 50.0 and ratio_following >= 4.0 * ratio_fixed
     assert following.added_time(traj.t0, traj.t1) == pytest.approx(fixed.duration, rel=1e-3)
