@@ -225,8 +225,7 @@ class ModeMap:
         if path is not None:  # a given ax: its figure is saved
             target = fig if fig is not None else ax.figure
             target.tight_layout()
-            with atomic.replacing(path, "wb") as fh:
-                target.savefig(fh, format=fmt)
+            atomic.save_figure(target, path, fmt)
             if fig is not None:
                 plt.close(fig)
         return fig if fig is not None else ax.figure

@@ -200,8 +200,7 @@ class RobotModes:
             ax.legend(fontsize=7)
         fig.tight_layout()
         if path is not None:
-            with atomic.replacing(path, "wb") as fh:
-                fig.savefig(fh, format=fmt)
+            atomic.save_figure(fig, path, fmt)
             plt.close(fig)
         return fig
 

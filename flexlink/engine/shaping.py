@@ -146,8 +146,7 @@ class Shaper:
             ax.grid(True, alpha=0.3)
         fig.tight_layout()
         if path is not None:
-            with atomic.replacing(path, "wb") as fh:
-                fig.savefig(fh, format=fmt)
+            atomic.save_figure(fig, path, fmt)
             plt.close(fig)
         return fig
 

@@ -155,4 +155,11 @@ def write_text(path, text: str, *, encoding: str | None = None, newline: str | N
     return Path(os.fspath(path))
 
 
-__all__ = ["FIXES", "WriteError", "replacing", "write_error", "write_text"]
+def save_figure(fig, path, fmt: str, **options) -> None:
+    """Save a matplotlib figure to ``path`` in format ``fmt`` atomically (:func:`replacing`);
+    ``options`` go to ``fig.savefig`` (``dpi=``, ...)."""
+    with replacing(path, "wb") as fh:
+        fig.savefig(fh, format=fmt, **options)
+
+
+__all__ = ["FIXES", "WriteError", "replacing", "save_figure", "write_error", "write_text"]

@@ -271,8 +271,7 @@ class CampbellDiagram:
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
         if path is not None:
-            with atomic.replacing(path, "wb") as fh:
-                fig.savefig(fh, format=fmt, dpi=120)
+            atomic.save_figure(fig, path, fmt, dpi=120)
         return ax
 
 
