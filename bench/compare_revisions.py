@@ -65,37 +65,14 @@ print(json.dumps(out))
 
 
 COUPLED = r"""
-import json, math, time
-import numpy as np
-import pinocchio as pin
+import json, sys, time
+sys.path.insert(0, BENCH)  # this tree's bench/coupled.py, on the revision's flexlink
 import flexlink as fl
-from flexlink.engine.rigid import rigid_model
+from coupled import _arm, _tau, panda_case
 
-def planar():
-    robot = fl.robots.load("planar_two_link")
-    spec = dict(robot.link("forearm").info["spec"])
-    spec["n_elements"] = 10
-    return fl.FlexibleRobot.from_urdf(fl.robots.directory() / "planar_two_link.urdf", [spec],
-                                      name="planar_two_link")
-
-def tau(t):
-    return np.array([0.6 * math.sin(2.0 * t), 0.15 * math.cos(3.0 * t)])
-
-panda = fl.robots.load("panda_flexible")
-q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.8, 0.02, 0.02])
-q1 = np.array([0.8, 0.2, 0.0, -1.4, 0.0, 1.9, 0.8, 0.02, 0.02])
-traj = fl.JointTrajectory.point_to_point(panda.model, q0, q1, 0.8, profile="quintic")
-rigid = rigid_model(panda)
-data = rigid.createData()
-kp = np.array([600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0, 0.0, 0.0])
-kd = np.array([50.0, 50.0, 50.0, 20.0, 20.0, 20.0, 10.0, 0.0, 0.0])
-
-def ctrl(t, state):
-    qd, vd, ad = traj(t)
-    return np.array(pin.rnea(rigid, data, qd, vd, ad)) + kp * (qd - state.q) + kd * (vd - state.v)
-
-free = [f"panda_joint{k}" for k in range(1, 8)]
-arm = planar()
+panda, traj, ctrl, free = panda_case()
+arm = _arm(10)
+tau = _tau
 cases = {
     "planar arm two-way, 10 el, dt 1 ms, 1 s": (
         lambda: fl.simulate_robot(arm, t_end=1.0, dt=1e-3, torques=tau), 1000, "forearm"),
@@ -117,6 +94,7 @@ print(json.dumps(out))
 
 
 def _run(tree: Path, cases: str = CASES) -> dict:
+    cases = cases.replace("BENCH", repr(str(ROOT / "bench")), 1)
     env = {"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"}  # default threading: no OMP_*
     done = subprocess.run(
         [sys.executable, "-c", cases], capture_output=True, text=True, env=env, cwd=tree

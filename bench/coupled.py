@@ -89,10 +89,10 @@ def main() -> None:
     exudyn_comparison()
 
 
-def arm_3d(t_end: float = 0.5, dt: float = 1e-3) -> None:
-    """The 3D arm: the shipped Panda with its flexible link 4 at 10 elements carrying the
-    real wrist and hand, under computed-torque control (two way, seven free joints), and
-    the one-way run of the same move, in this process; best of three each."""
+def panda_case():
+    """``(robot, traj, ctrl, free)``: the shipped Panda with its flexible link 4, a quintic
+    move of 0.8 s and a computed-torque controller of its seven arm joints (the fingers
+    follow the trajectory). Also what ``compare_revisions.py --cases coupled`` runs."""
     import pinocchio as pin
 
     from flexlink.engine.rigid import rigid_model
@@ -112,6 +112,13 @@ def arm_3d(t_end: float = 0.5, dt: float = 1e-3) -> None:
         return feedforward + kp * (qd - state.q) + kd * (vd - state.v)
 
     free = [f"panda_joint{k}" for k in range(1, 8)]
+    return robot, traj, ctrl, free
+
+
+def arm_3d(t_end: float = 0.5, dt: float = 1e-3) -> None:
+    """The 3D arm (:func:`panda_case`) two way under computed-torque control, and the
+    one-way run of the same move, in this process; best of three each."""
+    robot, traj, ctrl, free = panda_case()
     wall_2 = wall_1 = math.inf
     for _ in range(3):
         t0 = time.perf_counter()
