@@ -325,8 +325,7 @@ class ForeshorteningInertia:
 
     def transform(self, d) -> AxialTransform:
         """The map to the Cartesian axial coordinates at ``d`` (:class:`AxialTransform`)."""
-        return AxialTransform(self.element_vectors(d), self.gidx, self.keep, self.flat,
-                              self.s_nodes, self.n)  # fmt: skip
+        return AxialTransform(self.element_vectors(d), self.gidx, self.s_nodes, self.n)
 
     def step_terms(self, d, cd: float) -> np.ndarray:
         """The step matrix's terms in the Cartesian axial coordinates beyond ``T₂``'s
@@ -364,12 +363,16 @@ class AxialTransform:
     Row ``i`` of ``C_n`` is ``∂h(xᵢ)/∂d = Σ_{e < i} gₑ``. In these coordinates the
     mass of the second-order field and the axial stiffness are banded again (the
     foreshortening's nonlocal couplings are what the nodal stretch carries), so the
-    Newton iterations of two-way runs solve there: ``J⁻¹ = T B⁻¹ Tᵀ``.
+    Newton iterations of two-way runs solve there: ``J⁻¹ = T B⁻¹ Tᵀ`` (the step's
+    products with ``T`` and ``Tᵀ`` are compiled, ``flexlink.engine.compiled``, on these
+    arrays: ``g`` float64, ``gidx`` and ``s_nodes`` int64, contiguous).
     """
 
-    def __init__(self, g, gidx, keep, flat, s_nodes, n) -> None:
-        self.g, self.gidx, self.keep, self.flat = g, gidx, keep, flat  # (n_el, e) each
-        self.s_nodes, self.n = s_nodes, n
+    def __init__(self, g, gidx, s_nodes, n) -> None:
+        self.g = np.ascontiguousarray(g, dtype=float)  # (n_el, e): ∂Δh_e/∂d on element DOFs
+        self.gidx = np.ascontiguousarray(gidx, dtype=np.int64)  # n: a clamped DOF
+        self.s_nodes = np.ascontiguousarray(s_nodes, dtype=np.int64)  # s of nodes 1..n_el
+        self.n = n
         self.pad = np.zeros(n + 1)
 
     def _sigma(self, Y: np.ndarray) -> np.ndarray:
@@ -385,18 +388,6 @@ class AxialTransform:
         """``T Y`` (new coordinates to the model's), ``Y`` of shape (n,) or (n, k)."""
         out = np.array(Y, dtype=float, copy=True)
         out[self.s_nodes] += np.cumsum(self._sigma(out), axis=0)
-        return out
-
-    def apply_t(self, R: np.ndarray) -> np.ndarray:
-        """``Tᵀ R`` (the model's rows to the new coordinates'), shape (n,) or (n, k)."""
-        tail = np.cumsum(R[self.s_nodes][::-1], axis=0)[::-1]  # (n_el,) or (n_el, k)
-        gk = self.g[self.keep]
-        rows = np.nonzero(self.keep)[0]
-        if R.ndim == 1:
-            return R + np.bincount(self.flat, weights=gk * tail[rows], minlength=self.n)
-        out = np.array(R, dtype=float, copy=True)
-        for j in range(R.shape[1]):
-            out[:, j] += np.bincount(self.flat, weights=gk * tail[rows, j], minlength=self.n)
         return out
 
 

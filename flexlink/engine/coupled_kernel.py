@@ -466,12 +466,11 @@ class CoupledKernel:
         self.jacobians += 1
 
     def _apply_t(self, T, R: np.ndarray) -> np.ndarray:
-        """``Tᵀ R`` for a block ``R (n, k)`` (compiled: :meth:`AxialTransform.apply_t`)."""
+        """``Tᵀ R`` of an :class:`AxialTransform` ``T`` for a block ``R (n, k)`` (compiled)."""
         R = np.ascontiguousarray(R, dtype=float)
         out = np.empty_like(R)
         if R.shape[1]:
-            self.fn.axial_apply_t_cols(R, np.ascontiguousarray(T.g), T.gidx.astype(np.int64),
-                                       np.asarray(T.s_nodes, dtype=np.int64), out)  # fmt: skip
+            self.fn.axial_apply_t_cols(R, T.g, T.gidx, T.s_nodes, out)
         return out
 
     def _iteration_arrays(self) -> None:
@@ -485,8 +484,7 @@ class CoupledKernel:
             if T is None:
                 self.it_T.append((False, _NO_G, _NO_GIDX, _NO_S))
             else:
-                self.it_T.append((True, np.ascontiguousarray(T.g), T.gidx.astype(np.int64),
-                                  np.asarray(T.s_nodes, dtype=np.int64)))  # fmt: skip
+                self.it_T.append((True, T.g, T.gidx, T.s_nodes))
             self.it_Wd.append(np.ascontiguousarray(self.Wd[k]))
             self.it_Ju.append(self.Ju[k][rows] if self.nF else np.zeros((0, 6)))
             self.it_dkin.append(np.ascontiguousarray(self.dkins[k][:, self.u_aug]))

@@ -184,21 +184,22 @@ def test_without_numba_the_message_names_the_extra():
 
 
 def test_compiled_axial_transform_equals_the_numpy_one():
-    # Oracle: AxialTransform.apply_t / apply (numpy) at a bent state; the compiled ones
-    # sum the same products (tolerance 1e-12 of the largest entry, as above).
+    # Oracle: the dense matrix of AxialTransform.apply (numpy) at a bent state: the
+    # compiled T y is its product, the compiled Tᵀ R its transpose's (tolerance 1e-12 of
+    # the largest entry, as above).
     _, kernel = _kernel("planar")
     L = kernel.links[0]
     rng = np.random.default_rng(11)
     T = L.fore.transform(0.05 * rng.standard_normal(L.n))
+    Tm = T.apply(np.eye(L.n))
     R = rng.standard_normal((L.n, 4))
-    ref = T.apply_t(R)
+    ref = Tm.T @ R
     assert np.abs(kernel._apply_t(T, R) - ref).max() <= 1e-12 * np.abs(ref).max()
-    g, gidx, s_nodes = np.ascontiguousarray(T.g), T.gidx.astype(np.int64), T.s_nodes
     out = np.empty(L.n)
-    kernel.fn.axial_apply_t(R[:, 0].copy(), g, gidx, np.asarray(s_nodes, np.int64), out)
+    kernel.fn.axial_apply_t(R[:, 0].copy(), T.g, T.gidx, T.s_nodes, out)
     assert np.abs(out - ref[:, 0]).max() <= 1e-12 * np.abs(ref[:, 0]).max()
-    fwd = T.apply(R[:, 1].copy())
-    kernel.fn.axial_apply(R[:, 1].copy(), g, gidx, np.asarray(s_nodes, np.int64), out)
+    fwd = Tm @ R[:, 1]
+    kernel.fn.axial_apply(R[:, 1].copy(), T.g, T.gidx, T.s_nodes, out)
     assert np.abs(out - fwd).max() <= 1e-12 * np.abs(fwd).max()
 
 
