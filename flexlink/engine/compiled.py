@@ -187,7 +187,12 @@ def _t2_rows(q16, d, dd, ddd, r_ptr, r_col, r_val, nu, coef_map, load_rows, rayl
     """``M d̈ + K(q16) d + C(q16) ḋ − F(q16)`` (+ a hinge's dampers) into ``out``:
     ``Σ_c A_c x_c`` with ``x_c = k_c d + c_c ḋ`` (and ``+ d̈`` for the mass, ``c = 0``)."""
     n = d.shape[0]
-    coef = coef_map @ q16
+    coef = np.empty(coef_map.shape[0])  # coef_map @ q16 (a loop: no BLAS call)
+    for r in range(coef_map.shape[0]):
+        acc = 0.0
+        for k in range(16):
+            acc += coef_map[r, k] * q16[k]
+        coef[r] = acc
     coef[nu] += rayleigh[0]
     coef[nu + elastic] += rayleigh[1]
     xc = np.empty((nu, n))
@@ -344,8 +349,17 @@ def _foreshortening(kin, d, dd, ddd, S, S_cols, S_rows, p_row, p_w, gidx, m_el, 
             before[j] += R[e, nq, j]
     wx, wy, wz = kin[3], kin[4], kin[5]
     ax, ay, az = kin[9], kin[10], kin[11]
-    Om = np.array(((0.0, -wz, wy), (wz, 0.0, -wx), (-wy, wx, 0.0)))
-    Om1 = np.array(((0.0, -az, ay), (az, 0.0, -ax), (-ay, ax, 0.0))) + Om @ Om
+    Om = np.empty((3, 3))
+    Om[0, 0], Om[0, 1], Om[0, 2] = 0.0, -wz, wy
+    Om[1, 0], Om[1, 1], Om[1, 2] = wz, 0.0, -wx
+    Om[2, 0], Om[2, 1], Om[2, 2] = -wy, wx, 0.0
+    Om1 = np.empty((3, 3))  # skew(α) + Ω Ω (loops: no BLAS call)
+    Om1[0, 0], Om1[0, 1], Om1[0, 2] = 0.0, -az, ay
+    Om1[1, 0], Om1[1, 1], Om1[1, 2] = az, 0.0, -ax
+    Om1[2, 0], Om1[2, 1], Om1[2, 2] = -ay, ax, 0.0
+    for i in range(3):
+        for j in range(3):
+            Om1[i, j] += Om[i, 0] * Om[0, j] + Om[i, 1] * Om[1, j] + Om[i, 2] * Om[2, j]
     ma2 = np.zeros((n_el, 3, nq))
     c = np.zeros((n_el, nq))  # m (a₁ + a₂)ₓ: the axial inertia's tension
     Mu = np.zeros((3, 3))
@@ -387,7 +401,11 @@ def _foreshortening(kin, d, dd, ddd, S, S_cols, S_rows, p_row, p_w, gidx, m_el, 
     f3_tip = np.zeros(3)
     c_tip = 0.0
     if has_tip:
-        ut = Nc @ Xe[n_el - 1]  # (3, 3): s, v, w of the tip body's centre and their rates
+        ut = np.zeros((3, 3))  # s, v, w of the tip body's centre and their rates: Nc Xe
+        for i in range(3):
+            for j in range(3):
+                for a in range(ne):
+                    ut[i, j] += Nc[i, a] * Xe[n_el - 1, a, j]
         rt0, rt1, rt2 = before[0], before[1], before[2]
         a1t = np.zeros(3)
         a2t = np.zeros(3)
@@ -663,8 +681,12 @@ def tip_evaluate(rows, H, tangent, d, d_dot, d_ddot, e, e_dot, e_ddot, G):
     Hv = np.empty(n)
     _band_matvec(H, d, Hd)
     _band_matvec(H, d_dot, Hv)
-    lin = rows @ d
-    lin_v = rows @ d_dot
+    lin = np.zeros(6)  # rows @ d, rows @ ḋ (loops: no BLAS call)
+    lin_v = np.zeros(6)
+    for k in range(6):
+        for i in range(n):
+            lin[k] += rows[k, i] * d[i]
+            lin_v[k] += rows[k, i] * d_dot[i]
     tz, ty = lin[3], lin[4]
     tzv, tyv = lin_v[3], lin_v[4]
     dHd = 0.0

@@ -91,6 +91,7 @@ class CoupledKernel:
             and np.array_equal(aug.robot_v, np.arange(model.nv))
         )  # fmt: skip
         self.dk, self.dr = model.createData(), model.createData()
+        self.dm = model.createData()  # the mass matrix of a refresh (crba)
         self.fext = pin.StdVec_Force()
         for _ in range(model.njoints):
             self.fext.append(pin.Force.Zero())
@@ -120,7 +121,9 @@ class CoupledKernel:
         self.jac_key = None
         self.stale = True
         self.controlled = False
-        self.iterations = self.jacobians = 0
+        self.iterations = self.jacobians = self.refreshes = 0
+        self.aged = False  # the held Jacobian is to be refreshed at the next step (refresh)
+        self._wait = self._backoff = 0  # steps before a refresh may come again (_age)
         self.nonfinite = False
         self.wrenches = {}  # each link's own wrench on its support at the last residual
         self.light = []  # free joints with little inertia of their own (see jacobian)
@@ -158,14 +161,16 @@ class CoupledKernel:
         return [self._kinematics(L) for L in self.links]
 
     def residual(self, q, v, vdot, ds, dds, ddds, derivatives=False, cd=0.0, cv=0.0,
-                 need_rows=True):  # fmt: skip
+                 need_rows=True, kinematic=False):  # fmt: skip
         """The residuals at one iterate.
 
         Returns ``(τ_need, τ_aug, kins, R_b, pre)``: the robot's needed torques
         (its residual is ``τ_need − τ``), the augmented model's generalised forces,
         each link's kinematics (15 numbers) and beam residual (the tip's load
         ``G ᵀ τ_e`` included; None without ``need_rows``: the torques and the wrenches
-        only), and with ``derivatives`` what :meth:`jacobian` needs.
+        only), and with ``derivatives`` what :meth:`jacobian` needs. ``kinematic``
+        (without ``derivatives``) also evaluates the kinematic derivatives and the mass
+        matrix there, what :meth:`refresh` reads.
         """
         pin = self.pin
         links = self.links
@@ -175,11 +180,12 @@ class CoupledKernel:
             tips[k] = L.tip.evaluate(ds[L.name], dds[L.name], ddds[L.name])
         qa, va, aa = self.assemble(q, v, vdot, tips)
         if derivatives:
-            nva = self.nv_aug
-            if self.key != (cd, cv):  # [dvel | dacc | J] from [∂v/∂q, ∂a/∂q, ∂a/∂v, J]
-                mm = np.array([[cd, 0.0, 0.0], [0.0, cd, 0.0], [0.0, cv, 0.0], [cv, 1.0, 1.0]])
-                self.mix, self.key = np.kron(mm, np.eye(nva)), (cd, cv)
+            self._mix(cd, cv)
             pin.computeForwardKinematicsDerivatives(self.model, self.dk, qa, va, aa)
+        elif kinematic:
+            self._mix(cd, cv)
+            pin.computeForwardKinematicsDerivatives(self.model, self.dk, qa, va, aa)
+            pin.crba(self.model, self.dm, qa)
         else:
             pin.forwardKinematics(self.model, self.dk, qa, va, aa)
         if self.shared:
@@ -251,6 +257,12 @@ class CoupledKernel:
         if derivatives:
             self._tips = tips
         return tau_need, tau_aug, kins, R_bs, pre
+
+    def _mix(self, cd, cv) -> None:
+        """``[dvel | dacc | J]`` from Pinocchio's ``[∂v/∂q, ∂a/∂q, ∂a/∂v, J]`` at ``(cd, cv)``."""
+        if self.key != (cd, cv):
+            mm = np.array([[cd, 0.0, 0.0], [0.0, cd, 0.0], [0.0, cv, 0.0], [cv, 1.0, 1.0]])
+            self.mix, self.key = np.kron(mm, np.eye(self.nv_aug)), (cd, cv)
 
     def _load_support(self, L, wrench: np.ndarray) -> None:
         """Keep link ``L``'s wrench on its support (in ``b``) and put it on the
@@ -325,22 +337,21 @@ class CoupledKernel:
         :meth:`full_jacobian` reads, without the factorisations a step needs.
         """
         links, dr, nva = self.links, self.dr, self.nv_aug
-        u = self.u_aug
         if nva == 1:
             Mq, dv, dq = (np.asarray(x).reshape(1, 1) for x in (dr.M, dr.dtau_dv, dr.dtau_dq))
         else:
             Mq, dv, dq = dr.M, dr.dtau_dv, dr.dtau_dq
         A0 = np.where(self.upper, Mq, Mq.T) + cv * dv + cd * dq  # rnea's M holds the armature
         self.A0 = A0
+        self._A0_rates = cv * dv + cd * dq  # what refresh() keeps of A0 (M is its own)
         blocks = [None] * len(links)
-        Jbs, dkins, Wks, Wds = [], [], [], []
+        self._dR, self._Za, self._Wk = [], [], []
+        Wds = []
         for k, L in enumerate(links):
             kin = kins[k]
-            dkin, dq16, Jb = self._dkin(L, kin, cd)
             Y, q16, kc, cc, parts, fparts = pre[k]
-            # ∂R_b/∂q16 (n × 16), then along the augmented accelerations
+            # ∂R_b/∂q16 (n × 16): Z_k is it along the augmented accelerations (_couple)
             dR = Y[:, :, 0] @ L.kmap + Y[:, :, 1] @ L.gmap - L.load_rows.T
-            Z = dR @ dq16[:, u]  # (n, N)
             # the step matrix, banded
             coef = cd * kc + cv * cc  # cc holds the Rayleigh damping
             coef[0] += 1.0
@@ -358,31 +369,23 @@ class CoupledKernel:
                     r33, r44, r34 = np.outer(r3, r3), np.outer(r4, r4), np.outer(r3, r4)
                     sym += tau_e[3] * (a * (r33 + r44) - b * (r34 + r34.T)) - tau_e[4] * b * r44
                 S = S + cd * _band_of(sym, L.n, L.kl)
-                Z = Z + G.T @ A0[L.tip_v][:, u]
             Wk, Wd = wrench_derivatives(L, kin, parts, Y, cd, cv)
+            Za = None
             if fparts is not None:  # T₃ + T₄'s mass terms with α: exact
                 Za, J34 = L.fore.coupling(fparts)
-                Z = Z + Za @ dkin[9:12][:, u]
                 Wk[3:6, 9:12] -= J34
                 Wd[3:6] -= Za.T
-            Jbs.append(Jb)
-            dkins.append(dkin)
-            Wks.append(Wk)
+            self._dR.append(dR)
+            self._Za.append(Za)
+            self._Wk.append(Wk)
             Wds.append(Wd)
-            blocks[k] = [S, Z, None]
-        # the wrenches' dependence on u (through the kinematics) enters every row above them:
-        # τ ⊃ −J_jᵀ Xᵀ w (rnea's external forces), with ∂w/∂u = Wk dkin
-        Ju = [-Jb.T for Jb in Jbs]  # per link: ∂τ_aug/∂w = −J_jᵀ Xᵀ = −J_bᵀ (nva, 6)
-        dtau_du = A0[:, u].copy()
+            blocks[k] = [S, None, None]
+        Z, dtau_du, Ju, dkins = self._couple(kins, A0, cd)
         for k in range(len(links)):
-            dtau_du += Ju[k] @ (Wks[k] @ dkins[k][:, u])
-        for k in self.carriers:  # the carriers' rows see the wrenches downstream through τ_e
-            L = links[k]
-            G = self._tips[k][3]
-            blocks[k][1] = blocks[k][1] + G.T @ (dtau_du[L.tip_v] - A0[L.tip_v][:, u])
+            blocks[k][1] = Z[k]
         # the blocks in the model's coordinates (full_jacobian)
         self.raw = {
-            "Z": [blk[1].copy() for blk in blocks], "Wd": [w.copy() for w in Wds],
+            "Z": [z.copy() for z in Z], "Wd": [w.copy() for w in Wds],
             "Ju": Ju, "dtau_du": dtau_du.copy(), "S_T2": [blk[0].copy() for blk in blocks],
         }  # fmt: skip
         # links with T₃ + T₄ solve in their Cartesian axial coordinates (AxialTransform):
@@ -402,20 +405,78 @@ class CoupledKernel:
                 Wds[k] = self._apply_t(T, Wds[k].T).T
             if L.tip is not None:
                 G = self._tips[k][3]
-                self.Gn[k] = self._apply_t(T, G.T).T if k in self.T else G
+                self.Gn[k] = self._apply_t(self.T[k], G.T).T if k in self.T else G
         self.raw["B"] = [blk[0].copy() for blk in blocks]
+        self.dkins = dkins
         if not eliminate:
-            self.dkins = dkins
             return
-        # elimination, the links downstream first
-        Zeff = [blk[1].copy() for blk in blocks]
-        self.lus, self.SZ, self.Om, self.U = {}, {}, {}, {}
+        self.Ju, self.Wd = Ju, Wds
+        self.lus = {}
+        self._eliminate([blk[0] for blk in blocks], [blk[1] for blk in blocks], dtau_du)
+        self.jacobians += 1
+
+    def _couple(self, kins, A0, cd):
+        """The Jacobian's parts that follow the robot's configuration: each link's
+        ``Z_k = ∂R_b/∂u`` (in the model's coordinates), ``∂τ_aug/∂u``, ``J_u = −J_bᵀ`` and
+        ``∂kin/∂u``, from the kinematic derivatives of the last residual and the beams'
+        own parts held since the last :meth:`jacobian` (``_dR``, ``_Za``, ``_Wk``)."""
+        links, u = self.links, self.u_aug
+        Z, Ju, dkins = [], [], []
+        for k, L in enumerate(links):
+            dkin, dq16, Jb = self._dkin(L, kins[k], cd)
+            z = self._dR[k] @ dq16[:, u]  # (n, N)
+            if self._Za[k] is not None:
+                z = z + self._Za[k] @ dkin[9:12][:, u]
+            Z.append(z)
+            Ju.append(-Jb.T)  # ∂τ_aug/∂w = −J_jᵀ Xᵀ = −J_bᵀ (nva, 6)
+            dkins.append(dkin)
+        # the wrenches' dependence on u (through the kinematics) enters every row above them:
+        # τ ⊃ −J_jᵀ Xᵀ w (rnea's external forces), with ∂w/∂u = Wk dkin
+        dtau_du = A0[:, u].copy()
+        for k in range(len(links)):
+            dtau_du += Ju[k] @ (self._Wk[k] @ dkins[k][:, u])
+        for k in self.carriers:  # a carrier's rows: the load downstream, Gᵀ τ_e, along u
+            G = self._tips[k][3]
+            Z[k] = Z[k] + G.T @ dtau_du[links[k].tip_v]
+        return Z, dtau_du, Ju, dkins
+
+    def refresh(self, kins, cd) -> None:
+        """Bring the held Jacobian's configuration-dependent parts to the last residual
+        (evaluated with ``derivatives="kinematics"``): the robot's mass matrix, the roots'
+        Jacobians and kinematic derivatives, and with them ``Z``, ``∂τ/∂u`` and the
+        dense system in ``u``; the beams' step matrices (and their factors), ``W_d`` and
+        the tips' ``G`` stay as the last :meth:`jacobian` built them.
+
+        A held Jacobian ages mostly with the configuration: the robot's inertia and the
+        beams' rigid inertia seen through the joints turn with it, while the beams' own
+        blocks change with their slow deformation and the roots' rates. Costs about one
+        residual (its numpy arithmetic) against the 25–30 of a rebuild."""
+        M = self.dm.M if self.nv_aug > 1 else np.asarray(self.dm.M).reshape(1, 1)
+        A0 = np.where(self.upper, M, M.T) + self._A0_rates
+        self.A0 = A0
+        Z, dtau_du, Ju, dkins = self._couple(kins, A0, cd)
+        for k in self.T:
+            Z[k] = self._apply_t(self.T[k], Z[k])
+        self.Ju, self.dkins = Ju, dkins
+        self._eliminate(None, Z, dtau_du)
+        self.refreshes += 1
+
+    def _eliminate(self, S_blocks, Z, dtau_du) -> None:
+        """Eliminate the beams, the links downstream first, and factorise the dense system
+        left in ``u`` (``lus``, ``SZ``, ``Om``, ``U``, ``A``, ``A_inv``); ``S_blocks`` None
+        keeps the step matrices' factors (:meth:`refresh`). Then lay out what the
+        iterations read."""
+        links, Ju, Wds = self.links, self.Ju, self.Wd
+        Zeff = [z.copy() for z in Z]
+        self.SZ, self.Om, self.U = {}, {}, {}
         for k in self.order:
             L = links[k]
-            S, _, _ = blocks[k]
-            lu, piv, info = _dgbtrf(S.T, L.kl, L.kl, overwrite_ab=1)
-            if info != 0:
-                raise SimulationError(f"the step matrix of link {L.name!r} is singular", None)
+            if S_blocks is not None:
+                lu, piv, info = _dgbtrf(S_blocks[k].T, L.kl, L.kl, overwrite_ab=1)
+                if info != 0:
+                    raise SimulationError(f"the step matrix of link {L.name!r} is singular", None)
+            else:
+                lu, piv = self.lus[k]
             SZ, _ = _dgbtrs(lu, L.kl, L.kl, Zeff[k], piv) if self.N else (np.zeros((L.n, 0)), 0)
             Om = -Wds[k] @ SZ  # (6, N): ω_k = Wd Δd̈ in terms of Δu
             self.lus[k], self.SZ[k], self.Om[k] = (lu, piv), SZ, Om
@@ -443,8 +504,8 @@ class CoupledKernel:
             A[at : at + 6, at : at + 6] += np.eye(6)
             at += 6
         self.A = A
-        self.Ju, self.Wd = Ju, Wds
-        if self.nF:  # how far the joints' effective inertia lies below their own
+        if self.nF and S_blocks is not None:  # how far the joints' effective inertia lies
+            # below their own (at a rebuild: the note is the run's, once)
             rows = self.robot_v[self.free]
             own = np.abs(dtau_du[rows, np.arange(self.nF)])
             ratio = own / np.maximum(np.abs(np.diag(A)[: self.nF]), 1e-300)
@@ -461,9 +522,22 @@ class CoupledKernel:
             self.A_inv = _dgetrs(lu, piv, np.eye(N))[0]
         else:
             self.A_inv = np.zeros((0, 0))
-        self.dkins = dkins
-        self._iteration_arrays()
-        self.jacobians += 1
+        self._iteration_arrays(beams=S_blocks is not None)
+
+    def _age(self, evaluations: int, refreshed: bool) -> None:
+        """Whether the next step refreshes the held Jacobian (:meth:`refresh`): after a step
+        that needed more than :data:`EVALUATIONS_REFRESH` residuals, unless refreshing has
+        not helped lately. A refreshed step that still needed them doubles the number of
+        steps to wait before the next refresh (up to 64); one that did not halves it.
+        Without free joints (a one-way run) the held Jacobian's interface is the tips'
+        alone, and a refresh does not pay: it stays as built."""
+        slow = evaluations > EVALUATIONS_REFRESH and self.nF > 0
+        if refreshed:
+            self._backoff = min(2 * self._backoff + 1, 63) if slow else self._backoff // 2
+            self._wait = self._backoff
+        elif self._wait:
+            self._wait -= 1
+        self.aged = slow and not self._wait
 
     def _apply_t(self, T, R: np.ndarray) -> np.ndarray:
         """``Tᵀ R`` of an :class:`AxialTransform` ``T`` for a block ``R (n, k)`` (compiled)."""
@@ -473,24 +547,29 @@ class CoupledKernel:
             self.fn.axial_apply_t_cols(R, T.g, T.gidx, T.s_nodes, out)
         return out
 
-    def _iteration_arrays(self) -> None:
+    def _iteration_arrays(self, beams: bool = True) -> None:
         """What each Newton iteration reads, laid out once per Jacobian for the compiled
-        per-link functions: each link's transform (``g`` or an empty stand-in), its
-        ``W_d`` contiguous, the robot rows' ``J_u``, the kinematics' change along ``u``."""
+        per-link functions: each link's transform (``g`` or an empty stand-in) and its
+        ``W_d`` contiguous (``beams``: they change at a rebuild only), the robot rows'
+        ``J_u`` of every link side by side, the kinematics' change along ``u``, ``S⁻¹Z``."""
         rows = self.robot_v[self.free]
-        self.it_T, self.it_Wd, self.it_Ju, self.it_dkin = [], [], [], []
-        for k in range(len(self.links)):
-            T = self.T.get(k)
-            if T is None:
-                self.it_T.append((False, _NO_G, _NO_GIDX, _NO_S))
-            else:
-                self.it_T.append((True, T.g, T.gidx, T.s_nodes))
-            self.it_Wd.append(np.ascontiguousarray(self.Wd[k]))
-            self.it_Ju.append(self.Ju[k][rows] if self.nF else np.zeros((0, 6)))
-            self.it_dkin.append(np.ascontiguousarray(self.dkins[k][:, self.u_aug]))
-        self.it_SZ = [np.ascontiguousarray(self.SZ[k]) for k in range(len(self.links))]
+        n_links = len(self.links)
+        if beams:
+            self.it_T, self.it_Wd = [], []
+            for k in range(n_links):
+                T = self.T.get(k)
+                if T is None:
+                    self.it_T.append((False, _NO_G, _NO_GIDX, _NO_S))
+                else:
+                    self.it_T.append((True, T.g, T.gidx, T.s_nodes))
+                self.it_Wd.append(np.ascontiguousarray(self.Wd[k]))
         # the robot rows' J_u of every link side by side, (n_F, 6 n_links): one product
-        self.it_Ju = np.ascontiguousarray(np.hstack(self.it_Ju))
+        self.it_Ju = (
+            np.ascontiguousarray(np.hstack([self.Ju[k][rows] for k in range(n_links)]))
+            if self.nF else np.zeros((0, 6 * n_links))
+        )  # fmt: skip
+        self.it_dkin = [np.ascontiguousarray(self.dkins[k][:, self.u_aug]) for k in range(n_links)]
+        self.it_SZ = [np.ascontiguousarray(self.SZ[k]) for k in range(n_links)]
         self.A_inv = np.ascontiguousarray(self.A_inv)
 
     def full_jacobian(self) -> np.ndarray:
@@ -620,7 +699,7 @@ class CoupledKernel:
                 ds[nm], dds[nm] = base[nm] + slopes * ddds[nm]
             return q, v, ds, dds
 
-        converged, evaluations, theta = False, 0, 0.0
+        converged, evaluations, theta, refreshed = False, 0, 0.0, False
         last_ratio, size = math.inf, 0.0
         du = np.zeros(N)
         ys = [np.empty(L.n) for L in links]
@@ -633,13 +712,17 @@ class CoupledKernel:
         while evaluations < self.max_it:
             q, v, ds, dds = state(vdot, ddds)
             derive = rebuild and evaluations == 0
+            renew = not rebuild and evaluations == 0 and self.aged
             tau_need, tau_aug, kins, R_bs, pre = self.residual(
-                q, v, vdot, ds, dds, ddds, derive, cd, cv
+                q, v, vdot, ds, dds, ddds, derive, cd, cv, kinematic=renew
             )
             if derive:
                 self._tau_aug = tau_aug
                 self.jacobian(ds, dds, ddds, kins, pre, cd, cv)
                 self.jac_key = (cd, cv)
+            elif renew:
+                self.refresh(kins, cd)
+                refreshed = True
             evaluations += 1
             # eliminate the beams, downstream first (in their Cartesian axial coordinates)
             for k, (has_T, g, gidx, s_nodes) in enumerate(self.it_T):
@@ -686,6 +769,7 @@ class CoupledKernel:
             last_ratio = ratio
         self.iterations += evaluations
         self.stale = not converged or theta > THETA_REBUILD or evaluations > EVALUATIONS_REBUILD
+        self._age(evaluations, refreshed)
         q, v, ds, dds = state(vdot, ddds)
         tau_full = tau.copy()
         if not converged:
@@ -776,6 +860,10 @@ _NO_G, _NO_GIDX, _NO_S = np.zeros((1, 1)), np.zeros((1, 1), dtype=np.int64), np.
 #: A free joint's own inertia this many times its effective one (the beams' Schur
 #: complement over a step) makes it a light joint (:attr:`CoupledKernel.light`).
 LIGHT_RATIO = 1e3
+
+#: Residual evaluations in a step above which the next step refreshes the held Jacobian's
+#: configuration-dependent parts (:meth:`CoupledKernel.refresh`).
+EVALUATIONS_REFRESH = 2
 
 #: Contraction of the Newton iterations above which the next step rebuilds its Jacobian.
 THETA_REBUILD = 0.3
