@@ -42,6 +42,12 @@ def _njit(fn):
     return numba.njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})(fn)
 
 
+#: The index arrays' type: 32-bit halves their share of the constants a residual reads
+#: (a link's are some 190 kB with 64-bit indices, read 2–3 times a step from the caches;
+#: 1.08–1.11× on a two-way run, in one process against 64-bit ones).
+_INT = np.int32
+
+
 class LinkData:
     """The constant arrays of one link that :func:`link_residual` reads, gathered once.
 
@@ -71,16 +77,16 @@ class LinkData:
         F, Qb = L.fore, L.quartic
         self.full = F is not None
         if F is None:  # placeholders of the right rank, never read
-            z3, z2, zi = np.zeros((1, 1, 1)), np.zeros((1, 1)), np.zeros((1, 1), dtype=np.int64)
+            z3, z2, zi = np.zeros((1, 1, 1)), np.zeros((1, 1)), np.zeros((1, 1), dtype=_INT)
             self.S, self.gidx, self.m_el, self.Nc = z3, zi, z2, np.zeros((3, 1))
             self.m_tip, self.nq, self.Q = 0.0, 1, 1
-            self.S_cols = self.S_rows = np.zeros((1, 1), dtype=np.int64)
-            self.p_row, self.p_w = np.zeros(1, dtype=np.int64), np.zeros((1, 1))
+            self.S_cols = self.S_rows = np.zeros((1, 1), dtype=_INT)
+            self.p_row, self.p_w = np.zeros(1, dtype=_INT), np.zeros((1, 1))
             self.qs = (z3, z3, z3, z3, z2, z2, z2)
             self.idx = zi
         else:
             self.S = np.ascontiguousarray(F.S, dtype=f64)  # (n_el, K, e)
-            self.gidx = np.ascontiguousarray(F.gidx, dtype=np.int64)  # n: a clamped DOF
+            self.gidx = np.ascontiguousarray(F.gidx, dtype=_INT)  # n: a clamped DOF
             self.m_el = np.ascontiguousarray(F.m_el, dtype=f64)
             self.Nc = np.ascontiguousarray(F.Nc if F.has_tip else np.zeros((3, F.S.shape[2])))
             self.m_tip = float(F.m_tip) if F.has_tip else 0.0
@@ -92,14 +98,14 @@ class LinkData:
             nz = Wn != 0.0
             if not (np.all(nz.sum(axis=1) == 1) and np.all(nz == nz[0])):  # pragma: no cover
                 raise AssertionError("a slope point outside exactly one partial integral")
-            self.p_row = np.ascontiguousarray(np.argmax(nz[0], axis=0).astype(np.int64))
+            self.p_row = np.ascontiguousarray(np.argmax(nz[0], axis=0).astype(_INT))
             self.p_w = np.ascontiguousarray(np.take_along_axis(
                 Wn, self.p_row[None, None, :], axis=1)[:, 0, :])  # fmt: skip
             self.qs = tuple(
                 np.ascontiguousarray(a, dtype=f64)
                 for a in (Qb.slope_v, Qb.slope_w, Qb.curv_v, Qb.curv_w, Qb.root_v, Qb.root_w, Qb.W)
             )
-            self.idx = np.ascontiguousarray(Qb.idx, dtype=np.int64)  # −1: a clamped DOF
+            self.idx = np.ascontiguousarray(Qb.idx, dtype=_INT)  # −1: a clamped DOF
         self.has_tip = F is not None and F.has_tip
         # the constants in link_residual's order
         self.args = (
@@ -129,9 +135,9 @@ def _sparse_rows(rows: np.ndarray):
     i, c, k = np.nonzero(rows)  # in C order: by i, then c, then k
     inside = (i + k - kl >= 0) & (i + k - kl < n)  # the corners pair with padding
     i, c, k = i[inside], c[inside], k[inside]
-    ptr = np.zeros(n * nu + 1, dtype=np.int64)
+    ptr = np.zeros(n * nu + 1, dtype=_INT)
     np.add.at(ptr, 1 + i * nu + c, 1)
-    return np.cumsum(ptr), (i + k - kl).astype(np.int64), rows[i, c, k].astype(np.float64)
+    return np.cumsum(ptr).astype(_INT), (i + k - kl).astype(_INT), rows[i, c, k].astype(np.float64)
 
 
 def _sparse_forms(quad_bands: np.ndarray, n: int, kl: int):
@@ -144,10 +150,10 @@ def _sparse_forms(quad_bands: np.ndarray, n: int, kl: int):
     m = i + j - kl
     inside = (m >= 0) & (m < n)  # a band's corners pair with the padding's zeros
     part, flat, i, m = part[inside], flat[inside], i[inside], m[inside]
-    ptr = np.zeros(13, dtype=np.int64)
+    ptr = np.zeros(13, dtype=_INT)
     np.add.at(ptr, 1 + part, 1)
     val = quad_bands[part, flat].astype(np.float64)
-    return np.cumsum(ptr), i.astype(np.int64), m.astype(np.int64), val
+    return np.cumsum(ptr).astype(_INT), i.astype(_INT), m.astype(_INT), val
 
 
 def _pattern(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -159,7 +165,7 @@ def _pattern(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     def packed(mask):
         width = 1 + int(mask.sum(axis=1).max(initial=0))
-        out = np.zeros((mask.shape[0], width), dtype=np.int64)
+        out = np.zeros((mask.shape[0], width), dtype=_INT)
         for r, row in enumerate(mask):
             idx = np.flatnonzero(row)
             out[r, 0] = idx.size
