@@ -47,19 +47,21 @@ def main() -> None:
     fl.simulate_robot(robot, t_end=0.02, dt=dt, torques=tau)  # warm the caches
     from flexlink.engine import coupled_kernel as coupled
 
-    counts, jacobians = [], []
+    counts, jacobians, refreshes = [], [], []
     solve = coupled.CoupledKernel.solve
 
     def counting(self, *args, **kwargs):
         out = solve(self, *args, **kwargs)
         counts.append(self.iterations)
         jacobians.append(self.jacobians)
+        refreshes.append(self.refreshes)
         return out
 
     wall = math.inf
     for _ in range(3):
         counts.clear()
         jacobians.clear()
+        refreshes.clear()
         coupled.CoupledKernel.solve = counting
         try:
             t0 = time.perf_counter()
@@ -76,8 +78,8 @@ def main() -> None:
         wall_1 = min(wall_1, time.perf_counter() - t0)
     print("planar two-link arm, 10-element flexible forearm, dt = 1 ms, 1 s")
     print(f"  two-way coupled, torque-driven  {steps / wall:10,.0f} steps/s  (target >= 5,000; "
-          f"{np.mean(counts[1:]):.2f} residuals and {jacobians[-1] / len(jacobians):.3f} "
-          "Jacobians per step)")  # fmt: skip
+          f"{np.mean(counts[1:]):.2f} residuals, {jacobians[-1] / len(jacobians):.3f} "
+          f"Jacobians and {refreshes[-1] / len(refreshes):.3f} refreshes per step)")  # fmt: skip
     print(f"  one-way, prescribed motion      {steps / wall_1:10,.0f} steps/s  "
           f"(coupled / one-way = {wall_1 / wall:.2f})")  # fmt: skip
     arm_3d()
@@ -118,12 +120,26 @@ def panda_case():
 def arm_3d(t_end: float = 0.5, dt: float = 1e-3) -> None:
     """The 3D arm (:func:`panda_case`) two way under computed-torque control, and the
     one-way run of the same move, in this process; best of three each."""
+    from flexlink.engine import coupled_kernel as coupled
+
     robot, traj, ctrl, free = panda_case()
     wall_2 = wall_1 = math.inf
+    solve, seen = coupled.CoupledKernel.solve, []
+
+    def counting(self, *args, **kwargs):
+        out = solve(self, *args, **kwargs)
+        seen.append((self.iterations, self.jacobians, self.refreshes))
+        return out
+
     for _ in range(3):
-        t0 = time.perf_counter()
-        fl.simulate_robot(robot, traj, t_end=t_end, dt=dt, torques=ctrl, free=free)
-        wall_2 = min(wall_2, time.perf_counter() - t0)
+        seen.clear()
+        coupled.CoupledKernel.solve = counting
+        try:
+            t0 = time.perf_counter()
+            fl.simulate_robot(robot, traj, t_end=t_end, dt=dt, torques=ctrl, free=free)
+            wall_2 = min(wall_2, time.perf_counter() - t0)
+        finally:
+            coupled.CoupledKernel.solve = solve
         t0 = time.perf_counter()
         fl.simulate_robot(robot, traj, t_end=t_end, dt=dt)
         wall_1 = min(wall_1, time.perf_counter() - t0)
@@ -131,7 +147,10 @@ def arm_3d(t_end: float = 0.5, dt: float = 1e-3) -> None:
     n_el = robot.link("link4").beam.n_elements
     print(f"Panda, flexible link 4 ({n_el} Timoshenko elements) carrying its wrist and hand, "
           f"dt = 1 ms, {t_end:g} s")  # fmt: skip
-    print(f"  two-way, computed-torque control {steps / wall_2:9,.0f} steps/s  (target >= 3,000)")
+    per_step = np.mean([it for it, _, _ in seen[1:]])
+    print(f"  two-way, computed-torque control {steps / wall_2:9,.0f} steps/s  (target >= 3,000; "
+          f"{per_step:.2f} residuals, {seen[-1][1] / len(seen):.3f} Jacobians and "
+          f"{seen[-1][2] / len(seen):.3f} refreshes per step)")  # fmt: skip
     print(f"  one-way, the same move           {steps / wall_1:9,.0f} steps/s  "
           f"(two-way / one-way = {wall_1 / wall_2:.2f}; target >= 0.3)")  # fmt: skip
 

@@ -71,8 +71,9 @@ class CoupledKernel:
     the augmented model are reused: one for the kinematics (and their
     derivatives), one for ``rnea`` (and its derivatives) with the links'
     wrenches as external forces kept in one ``StdVec_Force`` updated in place.
-    The Jacobian is built at a step's first iterate and, with every joint free,
-    held over the following steps while the iterations contract fast.
+    The Jacobian is built at a step's first iterate and held over the following steps
+    while the iterations contract fast; after a slow two-way step its
+    configuration-dependent parts are refreshed (:meth:`refresh`) on the held beam blocks.
     """
 
     def __init__(self, aug, links, free_idx, pres_idx, tol, max_it) -> None:
