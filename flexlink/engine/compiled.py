@@ -44,7 +44,7 @@ def _njit(fn):
 
 #: The index arrays' type: 32-bit halves their share of the constants a residual reads
 #: (a link's are some 190 kB with 64-bit indices, read 2–3 times a step from the caches;
-#: 1.08–1.11× on a two-way run, in one process against 64-bit ones).
+#: 1.03–1.06× on the planar arm's two-way run, in one process against 64-bit ones).
 _INT = np.int32
 
 

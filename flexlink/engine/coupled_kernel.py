@@ -337,6 +337,9 @@ class CoupledKernel:
         ``eliminate`` False stops once the blocks are built (``raw``, ``dkins``): what
         :meth:`full_jacobian` reads, without the factorisations a step needs.
         """
+        # until this Jacobian is whole, the held parts are not: a step after a failure here
+        # (a singular step matrix or interface) rebuilds, it does not refresh on them
+        self.stale = True
         links, dr, nva = self.links, self.dr, self.nv_aug
         if nva == 1:
             Mq, dv, dq = (np.asarray(x).reshape(1, 1) for x in (dr.M, dr.dtau_dv, dr.dtau_dq))
@@ -443,15 +446,25 @@ class CoupledKernel:
 
     def refresh(self, kins, cd) -> None:
         """Bring the held Jacobian's configuration-dependent parts to the last residual
-        (evaluated with ``derivatives="kinematics"``): the robot's mass matrix, the roots'
+        (evaluated with ``kinematic=True``): the robot's mass matrix, the roots'
         Jacobians and kinematic derivatives, and with them ``Z``, ``∂τ/∂u`` and the
         dense system in ``u``; the beams' step matrices (and their factors), ``W_d`` and
         the tips' ``G`` stay as the last :meth:`jacobian` built them.
 
         A held Jacobian ages mostly with the configuration: the robot's inertia and the
         beams' rigid inertia seen through the joints turn with it, while the beams' own
-        blocks change with their slow deformation and the roots' rates. Costs about one
-        residual (its numpy arithmetic) against the 25–30 of a rebuild."""
+        blocks change with their slow deformation and the roots' rates. Costs 1.5–3
+        residuals (its numpy arithmetic, in a loop of its own and inside a run) against
+        the 25–30 of a rebuild.
+
+        Parameters
+        ----------
+        kins : list of ndarray, shape (15,)
+            Each link's root kinematics ``(V_O, ω, Ā_O, α, g)`` at that residual, in ``b``
+            (m/s, rad/s, m/s², rad/s², m/s²).
+        cd : float
+            The step's ``c_d`` (s²), the one the held Jacobian was built with.
+        """
         M = self.dm.M if self.nv_aug > 1 else np.asarray(self.dm.M).reshape(1, 1)
         A0 = np.where(self.upper, M, M.T) + self._A0_rates
         self.A0 = A0
@@ -529,7 +542,7 @@ class CoupledKernel:
         """Whether the next step refreshes the held Jacobian (:meth:`refresh`): after a step
         that needed more than :data:`EVALUATIONS_REFRESH` residuals, unless refreshing has
         not helped lately. A refreshed step that still needed them doubles the number of
-        steps to wait before the next refresh (up to 64); one that did not halves it.
+        steps to wait before the next refresh (up to 63); one that did not halves it.
         Without free joints (a one-way run) the held Jacobian's interface is the tips'
         alone, and a refresh does not pay: it stays as built."""
         slow = evaluations > EVALUATIONS_REFRESH and self.nF > 0

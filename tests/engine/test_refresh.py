@@ -54,14 +54,83 @@ def test_refresh_brings_the_held_jacobian_to_the_rebuilt_one(name):
     zero_d = {L.name: np.zeros(L.n) for L in kernel.links}
 
     held = _rebuild(kernel, q0, ds, zero_v, zero_d)
+    read_held = _read(kernel)
     same = _refresh(kernel, q0, ds, zero_v, zero_d)
     assert np.abs(same - held).max() <= 1e-12 * np.abs(held).max()
+    for name_, x, y in zip(_READ, _read(kernel), read_held, strict=True):
+        assert np.abs(x - y).max() <= 1e-12 * max(np.abs(y).max(), 1e-300), name_
 
     fresh = _rebuild(kernel, q1, ds, zero_v, zero_d)
+    read_fresh = _read(kernel)
     _rebuild(kernel, q0, ds, zero_v, zero_d)
     refreshed = _refresh(kernel, q1, ds, zero_v, zero_d)
     off_held = np.abs(held - fresh).max()
     assert off_held > 1e-3 * np.abs(fresh).max()  # the move changed the Jacobian
     assert np.abs(refreshed - fresh).max() <= 1e-2 * off_held
-    # the iterations read the refreshed interface: its inverse and the beams' S⁻¹Z
+    # what the iterations read: the interface's inverse, the kinematics' change along u
+    # and the robot rows' J_u (exact at the new configuration: the roots' Jacobians there),
+    # and S⁻¹Z (from the held beam blocks: as close as the interface)
     assert np.allclose(kernel.A_inv @ refreshed, np.eye(kernel.N), atol=1e-10)
+    got = dict(zip(_READ, _read(kernel), strict=True))
+    ref = dict(zip(_READ, read_fresh, strict=True))
+    old = dict(zip(_READ, read_held, strict=True))
+    for key in ("dkin", "Ju"):
+        assert np.abs(got[key] - ref[key]).max() <= 1e-12 * np.abs(ref[key]).max(), key
+    assert np.abs(got["SZ"] - ref["SZ"]).max() <= 1e-2 * np.abs(old["SZ"] - ref["SZ"]).max()
+
+
+#: What a Newton iterate reads of the Jacobian besides ``A_inv`` (CoupledKernel._iterate).
+_READ = ("SZ", "dkin", "Ju")
+
+
+def _read(kernel):
+    return (np.concatenate([x.ravel() for x in kernel.it_SZ]),
+            np.concatenate([x.ravel() for x in kernel.it_dkin]), kernel.it_Ju.copy())  # fmt: skip
+
+
+def test_two_way_runs_refresh_and_one_way_runs_do_not():
+    # The policy (CoupledKernel._age): a two-way step that needed more than two residuals
+    # has the next one refresh; a refresh that helps halves the wait before the next. On
+    # the Panda's computed-torque move (bench/coupled.py's case) the refresh takes the run
+    # from 3.6 to 2.5 residuals per step over 0.5 s, from 3.4 to 2.2 over the 0.2 s run
+    # here: asked, fewer residuals than with refreshes switched off by at least 0.5 per
+    # step (half the gain: the count is deterministic, the margin is for a changed
+    # predictor or tolerance). A one-way run (no free joint) never refreshes.
+    import sys
+    from pathlib import Path
+
+    from flexlink.engine import coupled_kernel
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+    from coupled import panda_case
+
+    import flexlink as fl
+
+    robot, traj, ctrl, free = panda_case()
+
+    def run(**kwargs):
+        integ = fl.CoupledIntegrator(robot, 1e-3, t_end=0.2, trajectory=traj, **kwargs)
+        seen = []
+        solve = integ._kernel.solve
+
+        def counting(*args):
+            out = solve(*args)
+            seen.append(integ._kernel.iterations)
+            return out
+
+        integ._kernel.solve = counting
+        integ.advance(0.2)
+        return integ._kernel, np.mean(seen)
+
+    kernel, with_refresh = run(torques=ctrl, free=free)
+    assert kernel.refreshes > 0
+    limit = coupled_kernel.EVALUATIONS_REFRESH
+    try:
+        coupled_kernel.EVALUATIONS_REFRESH = 10**6
+        plain, without = run(torques=ctrl, free=free)
+    finally:
+        coupled_kernel.EVALUATIONS_REFRESH = limit
+    assert plain.refreshes == 0
+    assert with_refresh <= without - 0.5, (with_refresh, without)
+    one_way, _ = run()
+    assert one_way.refreshes == 0
