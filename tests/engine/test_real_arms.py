@@ -246,6 +246,50 @@ def test_a_free_chain_keeps_its_angular_momentum_and_energy():
         assert H1 > 3.5 * H2 and E1 > 3.5 * E2, (name, errors)
 
 
+def test_a_hinge_damper_on_a_link_carrying_the_chain_balances_the_energy():
+    # Oracle: the energy balance and the conservation of angular momentum. The mid-chain
+    # arm's upper link on a lag hinge (spring 20 N·m/rad, damper 1 N·m·s/rad) at its root,
+    # the elbow and forearm riding its deformed tip; no gravity, no torque, every joint
+    # free, released spinning as in the free chain's test. The damper is internal: the
+    # angular momentum stays constant, and the energy lost is what the damper took,
+    # E(0) − E(t) = ∫ c β̇² dt (β the hinge angle; the integral by the trapezoid rule
+    # on every step). Measured over 0.1 s: the damper takes 2.5e-3 of the energy; at
+    # h = 50 µs the balance holds to 7.2e-9 of the energy (3e-6 of what the damper took:
+    # a damper 1 % off would leave 2.5e-5) and the momentum to 8e-10, 4 times less than
+    # at h = 100 µs (asserted > 3.5: the midpoint rule's second order).
+    import dataclasses
+    from types import SimpleNamespace
+
+    base = fl.FlexibleRobot.from_toml(DATA / "robots" / "mid_chain.toml")
+    link = base.links[0]
+    c = 1.0
+    hinge = fl.RootHinge(flap=False, lag=True, lag_spring=20.0, lag_damper=c)
+    link = dataclasses.replace(link, model=fl.BeamModel(link.beam, root=hinge))
+    robot = fl.FlexibleRobot(base.model, [link, *base.links[1:]], name="hinged_mid_chain")
+    robot.model.gravity = pin.Motion.Zero()
+    beta = link.model.dofs.index("theta_v", 0)  # the hinge angle's DOF
+    errors = []
+    for h in (1e-4, 5e-5):
+        start = {"q": np.zeros(2), "v": np.array([3.0, -6.0]), "links": "static"}
+        res = fl.simulate_robot(robot, t_end=0.1, dt=h, torques=np.zeros(2), initial=start)
+        rate = res.responses[link.name].d_dot[:, beta]
+        power = c * rate**2
+        lost = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(res.t))])
+        at = np.linspace(0, res.t.size - 1, 11).round().astype(int)  # 11 outputs, 0.01 s apart
+        sample = SimpleNamespace(t=res.t[at], q=res.q[at], v=res.v[at], responses={
+            nm: SimpleNamespace(d=r.d[at], d_dot=r.d_dot[at], kinematics=r.kinematics[at],
+                                placements=r.placements[at])
+            for nm, r in res.responses.items()})  # fmt: skip
+        H, E = _chain_momentum_energy(robot, sample)
+        assert lost[-1] > 1e-3 * E[0]  # the damper really works
+        errors.append((np.abs(H - H[0]).max() / abs(H[0]),
+                       np.abs(E + lost[at] - E[0]).max() / E[0]))  # fmt: skip
+    assert np.abs(res.responses[link.name].d[:, beta]).max() > 1e-3  # the hinge turns
+    (H1, E1), (H2, E2) = errors
+    assert H2 < 1e-8 and E2 < 1e-8, errors
+    assert H1 > 3.5 * H2 and E1 > 3.5 * E2, errors
+
+
 @pytest.mark.parametrize("theory", ["euler-bernoulli", "timoshenko"])
 def test_a_stiff_spinning_tube_carries_its_rotary_inertia(theory):
     # Oracle: rnea of the rigid model, where the UR5's 1 m tube and its payload are one
