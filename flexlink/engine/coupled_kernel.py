@@ -34,6 +34,7 @@ from ..fe import banded as bd
 from ..transient.response import SimulationError
 from ._pin import pinocchio
 from .link_block import LinkBlock, wrench_derivatives, wrench_of
+from .topology import joint_depth, joint_holding
 
 __all__ = ["CoupledKernel", "LinkBlock", "impose", "step_coefficients", "wrench_of"]
 
@@ -101,7 +102,7 @@ class CoupledKernel:
         self.fn = compiled
         self.compiled = [compiled.LinkData(L) for L in links]
         # the links downstream first (for the elimination), and who carries whom
-        depth = {L.name: _depth(model, L.joint) for L in links}
+        depth = {L.name: joint_depth(model, L.joint) for L in links}
         self.order = sorted(range(len(links)), key=lambda k: -depth[links[k].name])
         self.joints = sorted({L.joint for L in links})
         self.shared = len(self.joints) < len(links)
@@ -283,7 +284,7 @@ class CoupledKernel:
         L, w = self.links[k], self.wrenches[name].copy()
         if L.tip is not None:
             dk = self.dk
-            tip_joint = _joint_with_v(self.model, int(L.tip_v[0]))
+            tip_joint = joint_holding(self.model, int(L.tip_v[0]))
             oMb = dk.oMi[L.joint] * self.aug.jMb[name]
             bMi = oMb.inverse() * dk.oMi[tip_joint]
             f_tip = self.dr.f[tip_joint]  # what the tip exerts on what it carries
@@ -813,23 +814,6 @@ def _band_of(dense: np.ndarray, n: int, kl: int) -> np.ndarray:
     return out
 
 
-def _joint_with_v(model, v: int) -> int:
-    """The joint whose velocity indices hold ``v``."""
-    for j in range(1, model.njoints):
-        js = model.joints[j]
-        if js.idx_v <= v < js.idx_v + js.nv:
-            return j
-    raise ValueError(f"no joint has velocity index {v}")  # pragma: no cover
-
-
-def _depth(model, joint: int) -> int:
-    depth = 0
-    while joint != 0:
-        joint = model.parents[joint]
-        depth += 1
-    return depth
-
-
 def _singular_joints(kernel, A) -> str:
     """Which free joints make the coupled Jacobian singular (no inertia on them)."""
     model = kernel.aug.robot.model
@@ -837,11 +821,7 @@ def _singular_joints(kernel, A) -> str:
     names = []
     for i in range(kernel.nF):
         if np.allclose(A[i], 0.0, atol=1e-12 * max(1.0, np.abs(A).max())):
-            v = int(free[i])
-            for j in range(1, model.njoints):
-                js = model.joints[j]
-                if js.idx_v <= v < js.idx_v + js.nv:
-                    names.append(model.names[j])
+            names.append(model.names[joint_holding(model, int(free[i]))])
     if names:
         return (
             f"the joints {names} carry no inertia (give their bodies mass, or an armature "

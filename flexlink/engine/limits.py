@@ -10,6 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .topology import joint_holding
+
 #: What to do when a joint passes its URDF limit.
 LIMITS = ("warn", "raise", "clip", "ignore")
 
@@ -61,22 +63,11 @@ class JointLimits:
             model.upperPositionLimit)))  # fmt: skip
 
 
-def joint_of(model, v_index: int) -> str:
-    """The name of the joint whose velocity indices hold ``v_index``."""
-    for j in range(1, model.njoints):
-        js = model.joints[j]
-        if js.idx_v <= v_index < js.idx_v + js.nv:
-            return model.names[j]
-    return "?"  # pragma: no cover
-
-
-def joint_of_q(model, q_index: int) -> str:
-    """The name of the joint whose configuration indices hold ``q_index``."""
-    for j in range(1, model.njoints):
-        js = model.joints[j]
-        if js.idx_q <= q_index < js.idx_q + js.nq:
-            return model.names[j]
-    return "?"  # pragma: no cover
+def joint_of(model, index: int, kind: str = "v") -> str:
+    """The name of the joint whose velocity (``kind="v"``) or configuration (``"q"``)
+    indices hold ``index``."""
+    j = joint_holding(model, index, kind)
+    return model.names[j] if j else "?"
 
 
 def effort_events(model, tau, free_idx, t: float, lims: JointLimits | None = None):
@@ -114,7 +105,8 @@ def motion_events(model, q, v, t: float, lims: JointLimits | None = None) -> lis
     if lo.size == q.size:
         for i in np.flatnonzero((q < lo) | (q > hi)):
             lim = lo[i] if q[i] < lo[i] else hi[i]
-            events.append(LimitEvent(t, joint_of_q(model, i), "position", float(q[i]), float(lim)))
+            name = joint_of(model, i, "q")
+            events.append(LimitEvent(t, name, "position", float(q[i]), float(lim)))
     return events
 
 

@@ -15,6 +15,7 @@ import numpy as np
 
 from .. import _checks
 from .._threads import single_thread
+from .topology import joint_holding
 
 #: Methods of :meth:`LinearModel.discretize` (scipy's ``cont2discrete`` names; "tustin"
 #: is "bilinear", the implicit midpoint rule of the two-way runs).
@@ -27,10 +28,9 @@ def coordinate_names(robot, free_idx) -> tuple[str, ...]:
     model = robot.model
     names = []
     for i in free_idx:
-        for j in range(1, model.njoints):
-            js = model.joints[j]
-            if js.idx_v <= i < js.idx_v + js.nv:
-                names.append(model.names[j] if js.nv == 1 else f"{model.names[j]}[{i - js.idx_v}]")
+        j = joint_holding(model, int(i))
+        js = model.joints[j]
+        names.append(model.names[j] if js.nv == 1 else f"{model.names[j]}[{i - js.idx_v}]")
     for lk in robot.links:
         dofs = lk.model.dofs
         for i in range(lk.model.n_dof):

@@ -1,4 +1,5 @@
-"""Names and depths in the robot's trees: a frame's id by name, a joint's depth.
+"""Names and depths in the robot's trees: a frame's id by name, the joint holding a
+velocity or configuration index, a joint's depth.
 
 What rides which flexible link's tip is :class:`~flexlink.engine.augmented.AugmentedModel`'s.
 """
@@ -28,7 +29,19 @@ def frame_id(model, frame, what: str = "frame") -> int:
     return int(model.getFrameId(frame))
 
 
+def joint_holding(model, index: int, kind: str = "v") -> int:
+    """Id of the joint whose velocity (``kind="v"``) or configuration (``"q"``) indices
+    hold ``index``; 0 (the universe) when none does."""
+    for j in range(1, model.njoints):
+        js = model.joints[j]
+        start, size = (js.idx_v, js.nv) if kind == "v" else (js.idx_q, js.nq)
+        if start <= index < start + size:
+            return j
+    return 0
+
+
 def joint_depth(model, joint: int) -> int:
+    """Number of joints from the universe to ``joint`` (its own included)."""
     depth = 0
     while joint != 0:
         joint = model.parents[joint]
