@@ -75,35 +75,18 @@ def _output(path, option: str, *, suffix: str | None = None) -> None:
     """One output of :func:`check_outputs`: ``option``'s file (``None``: not given)."""
     if path is None:
         return
+    if option == "--plot":  # the file matplotlib writes, by the plot writers' own rule
+        try:
+            path = _checks.plot_file(option, path)[0]
+        except ValueError as err:
+            text = str(err)
+            raise _BadInputError(text if text.startswith(option) else f"{option}: {text}") from None
     try:
-        if option == "--plot":
-            suffix = _plot_suffix(path)
         if suffix is not None:  # the name as given must not be a directory either
             _checks.output_file("the output path", path)
         _checks.writable_file("the output path", path, suffix=suffix)
     except ValueError as err:
         raise _BadInputError(f"{option}: {err}") from None
-
-
-def _plot_suffix(path) -> str | None:
-    """The suffix matplotlib appends to ``path`` (its default format when it has none)."""
-    import os
-
-    try:
-        import matplotlib
-        from matplotlib.backend_bases import FigureCanvasBase
-    except ImportError:
-        raise ValueError("writing a plot needs matplotlib (pip install matplotlib)") from None
-    ext = os.path.splitext(os.fspath(path))[1]
-    if not ext:
-        return "." + matplotlib.rcParams["savefig.format"]
-    kinds = FigureCanvasBase.get_supported_filetypes()
-    if ext[1:].lower() not in kinds:
-        raise ValueError(
-            f"cannot write {os.fspath(path)!r}: matplotlib does not draw {ext!r} files; give "
-            f"one of {', '.join('.' + k for k in sorted(kinds))}"
-        )
-    return None
 
 
 def _install_sigterm(cleanup):

@@ -145,6 +145,16 @@ def test_the_checked_file_is_the_file_written(folder, no_work, capsys):
     assert "--out: cannot write to" in err and "x.npz': it is a directory" in err
 
 
+def test_the_checked_plot_is_the_plot_written(folder, no_work, capsys):
+    # --plot c. (a name ending in a dot, no format): the plot writers draw c.png
+    # (_checks.plot_file, matplotlib's rule); that file is the one checked, so a folder
+    # in its way is refused before any work
+    (folder / "c.png").mkdir()
+    code, _, err = _run(capsys, ["campbell", str(folder / "s.toml"), "--plot", str(folder / "c.")])
+    assert code == 2
+    assert "--plot: cannot write to" in err and "c.png': it is a directory" in err
+
+
 def test_view_does_not_name_its_temporary_file(folder, capsys, monkeypatch):
     pytest.importorskip("meshcat")
     # A stale name beside the target is no obstacle: the temporary file's name is unique.
