@@ -341,14 +341,10 @@ class CoupledKernel:
         # until this Jacobian is whole, the held parts are not: a step after a failure here
         # (a singular step matrix or interface) rebuilds, it does not refresh on them
         self.stale = True
-        links, dr, nva = self.links, self.dr, self.nv_aug
-        if nva == 1:
-            Mq, dv, dq = (np.asarray(x).reshape(1, 1) for x in (dr.M, dr.dtau_dv, dr.dtau_dq))
-        else:
-            Mq, dv, dq = dr.M, dr.dtau_dv, dr.dtau_dq
-        A0 = np.where(self.upper, Mq, Mq.T) + cv * dv + cd * dq  # rnea's M holds the armature
-        self.A0 = A0
+        links, dr = self.links, self.dr
+        dv, dq = self._square(dr.dtau_dv), self._square(dr.dtau_dq)
         self._A0_rates = cv * dv + cd * dq  # what refresh() keeps of A0 (M is its own)
+        A0 = self._mass(dr) + self._A0_rates  # rnea's M holds the armature
         blocks = [None] * len(links)
         self._dR, self._Za, self._Wk = [], [], []
         Wds = []
@@ -420,6 +416,16 @@ class CoupledKernel:
         self._eliminate([blk[0] for blk in blocks], [blk[1] for blk in blocks], dtau_du)
         self.jacobians += 1
 
+    def _square(self, X) -> np.ndarray:
+        """A Pinocchio matrix of the augmented model (a float when it has one velocity) as
+        ``(nv_aug, nv_aug)``."""
+        return np.asarray(X).reshape(self.nv_aug, self.nv_aug)
+
+    def _mass(self, data) -> np.ndarray:
+        """The whole mass matrix from ``data.M``, whose upper triangle Pinocchio fills."""
+        M = self._square(data.M)
+        return np.where(self.upper, M, M.T)
+
     def _couple(self, kins, A0, cd):
         """The Jacobian's parts that follow the robot's configuration: each link's
         ``Z_k = ∂R_b/∂u`` (in the model's coordinates), ``∂τ_aug/∂u``, ``J_u = −J_bᵀ`` and
@@ -466,9 +472,7 @@ class CoupledKernel:
         cd : float
             The step's ``c_d`` (s²), the one the held Jacobian was built with.
         """
-        M = self.dm.M if self.nv_aug > 1 else np.asarray(self.dm.M).reshape(1, 1)
-        A0 = np.where(self.upper, M, M.T) + self._A0_rates
-        self.A0 = A0
+        A0 = self._mass(self.dm) + self._A0_rates
         Z, dtau_du, Ju, dkins = self._couple(kins, A0, cd)
         for k in self.T:
             Z[k] = self._apply_t(self.T[k], Z[k])

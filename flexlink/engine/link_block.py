@@ -109,10 +109,9 @@ class LinkBlock:
         self.pairs = np.zeros((4, n, 2 * kl + 1))  # window(x) × y for (d,d), (ḋ,d), (d̈,d), (ḋ,ḋ)
         self.ys = np.zeros((4, n))
         self.X3 = np.zeros((n, 3))
-        self.S0 = tuple(inertia.first_moment.tolist())
-        J0 = inertia.inertia
-        self.J0 = (J0[0, 0], J0[1, 1], J0[2, 2], J0[0, 1], J0[0, 2], J0[1, 2])
-        self.inert_vec = np.array([inertia.mass, *self.S0, *self.J0])  # m, S₀, J₀ (6)
+        J0 = inertia.inertia  # m, S₀, J₀ (xx, yy, zz, xy, xz, yz)
+        self.inert_vec = np.array([inertia.mass, *inertia.first_moment, J0[0, 0], J0[1, 1],
+                                   J0[2, 2], J0[0, 1], J0[0, 2], J0[1, 2]])  # fmt: skip
         self.load_rows = np.ascontiguousarray(load_map().T @ model.load_stack)  # (16, n)
         self.lin = inertia.lin  # (12, n)
         self.mass_t = model.mass_band.T
