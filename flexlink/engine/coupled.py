@@ -609,11 +609,7 @@ class CoupledIntegrator:
         events, over = effort_events(self._model, tau, self._free_idx, self.t, self._lims)
         for event in events:
             self._event(event)
-        return (
-            clip_efforts(self._model, tau, over, self._lims)
-            if self.limits == "clip" and over.size
-            else tau
-        )
+        return clip_efforts(tau, over, self._lims) if self.limits == "clip" and over.size else tau
 
     def _check_motion_limits(self):
         for event in motion_events(self._model, self.q, self.v, self.t, self._lims):

@@ -70,9 +70,9 @@ def joint_of(model, index: int, kind: str = "v") -> str:
     return model.names[j] if j else "?"
 
 
-def effort_events(model, tau, free_idx, t: float, lims: JointLimits | None = None):
+def effort_events(model, tau, free_idx, t: float, lims: JointLimits):
     """``(events, over)``: the free joints whose applied torque passes its effort limit."""
-    lim = (lims or JointLimits.of(model)).effort
+    lim = lims.effort
     if lim.size != tau.size or not _beyond(tau.tolist(), lim.tolist()):
         return [], np.zeros(0, dtype=int)
     over = free_idx[np.flatnonzero((np.abs(tau) > lim)[free_idx])]
@@ -81,18 +81,17 @@ def effort_events(model, tau, free_idx, t: float, lims: JointLimits | None = Non
     return events, over
 
 
-def clip_efforts(model, tau, over, lims: JointLimits | None = None) -> np.ndarray:
+def clip_efforts(tau, over, lims: JointLimits) -> np.ndarray:
     """``tau`` with the joints ``over`` clipped to their effort limits."""
-    lim = (lims or JointLimits.of(model)).effort
+    lim = lims.effort
     tau = tau.copy()
     tau[over] = np.clip(tau[over], -lim[over], lim[over])
     return tau
 
 
-def motion_events(model, q, v, t: float, lims: JointLimits | None = None) -> list:
+def motion_events(model, q, v, t: float, lims: JointLimits) -> list:
     """The joints whose velocity or position passes its limit now."""
     events = []
-    lims = lims or JointLimits.of(model)
     vlim = lims.velocity
     inside = not _beyond(v.tolist(), vlim.tolist()) and (
         lims.lower.size != q.size or _within(q.tolist(), lims.lower.tolist(), lims.upper.tolist())
