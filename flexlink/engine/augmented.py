@@ -23,7 +23,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..fe import banded as bd
 from ..fe.assembly import tip_operators
 from ._pin import pinocchio
 
@@ -323,17 +322,13 @@ class TipMap:
 
     def coordinates(self, D) -> np.ndarray:
         """``e = E(d)`` over a history of deformations ``D (m, n)``: ``(m, 6)`` (what
-        :meth:`evaluate` gives first, for all rows at once)."""
-        D = np.asarray(D, dtype=float)
-        E = D @ self.rows.T  # (m, 6)
-        HD = bd.matvec(self.H, D.T).T  # (m, n)
-        tz, ty = E[:, 3].copy(), E[:, 4].copy()
-        E[:, 0] -= 0.5 * np.einsum("mi,mi->m", D, HD)
-        E[:, 5] += 0.5 * ty * tz
-        if self.tangent:
-            a, b = tz, -ty
-            E[:, 3] += a**3 / 6.0 + 0.5 * a * b * b
-            E[:, 4] -= b**3 / 6.0
+        :meth:`evaluate` gives first, for all rows at once; compiled:
+        :func:`~.compiled.tip_coordinates`)."""
+        from . import compiled  # numba, the engine extra
+
+        D = np.ascontiguousarray(D, dtype=float).reshape(-1, self.n)
+        E = np.empty((D.shape[0], 6))
+        compiled.tip_coordinates(self.rows, self.H, self.tangent, D, E)
         return E
 
     def evaluate(self, d, d_dot, d_ddot):

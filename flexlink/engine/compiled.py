@@ -31,7 +31,7 @@ except ImportError as exc:  # pragma: no cover - the engine extra installs it
 __all__ = [
     "LinkData", "axial_apply", "axial_apply_t", "axial_apply_t_cols", "band_solve",
     "eliminate", "interface_step", "link_residual", "moments_wrench", "root_kinematics",
-    "tip_evaluate", "update",
+    "tip_coordinates", "tip_evaluate", "update",
 ]  # fmt: skip
 
 
@@ -680,32 +680,60 @@ def _band_matvec(H, x, out):
 
 
 @_njit
+def _tip_coordinates(rows, H, tangent, d, Hd, e):
+    """``e = E(d)`` into ``e (6,)`` and ``H d`` into ``Hd``; returns the slopes ``(θ_z, θ_y)``
+    to first order, ``rows[3] d`` and ``rows[4] d``. The tip's axial coordinate loses the
+    foreshortening ``½ dᵀH d``, the twist gains ``½ θ_y θ_z``, and an Euler–Bernoulli
+    section's angles are the tangent's to third order: the tangent
+    ``(1 − ½(a² + b²), a, b)``, ``a = v'``, ``b = w'``, turns by ``θ_z ≈ a + a³/6 + ab²/2``
+    and ``θ_y ≈ −(b + b³/6)``."""
+    n = d.shape[0]
+    _band_matvec(H, d, Hd)
+    dHd = 0.0
+    for k in range(6):
+        s = 0.0
+        for i in range(n):
+            s += rows[k, i] * d[i]  # a loop: no BLAS call
+        e[k] = s
+    for i in range(n):
+        dHd += d[i] * Hd[i]
+    tz, ty = e[3], e[4]
+    e[0] -= 0.5 * dHd
+    e[5] += 0.5 * ty * tz
+    if tangent:
+        a, b = tz, -ty
+        e[3] += a**3 / 6.0 + 0.5 * a * b * b
+        e[4] -= b**3 / 6.0
+    return tz, ty
+
+
+@_njit
+def tip_coordinates(rows, H, tangent, D, E):
+    """:meth:`~.augmented.TipMap.coordinates`: ``E[m] = E(D[m])`` for a history ``D (m, n)``."""
+    Hd = np.empty(D.shape[1])
+    for m in range(D.shape[0]):
+        _tip_coordinates(rows, H, tangent, D[m], Hd, E[m])
+
+
+@_njit
 def tip_evaluate(rows, H, tangent, d, d_dot, d_ddot, e, e_dot, e_ddot, G):
-    """:meth:`~.augmented.TipMap.evaluate` into ``e, ė, ë (6,)`` and ``G (6, n)``."""
+    """:meth:`~.augmented.TipMap.evaluate` into ``e, ė, ë (6,)`` and ``G (6, n)``: ``e`` by
+    :func:`_tip_coordinates`, its rates and ``G = ∂e/∂d`` by the chain rule."""
     n = d.shape[0]
     Hd = np.empty(n)
     Hv = np.empty(n)
-    _band_matvec(H, d, Hd)
+    tz, ty = _tip_coordinates(rows, H, tangent, d, Hd, e)
     _band_matvec(H, d_dot, Hv)
-    lin = np.zeros(6)  # rows @ d, rows @ ḋ (loops: no BLAS call)
-    lin_v = np.zeros(6)
-    for k in range(6):
-        for i in range(n):
-            lin[k] += rows[k, i] * d[i]
-            lin_v[k] += rows[k, i] * d_dot[i]
-    tz, ty = lin[3], lin[4]
-    tzv, tyv = lin_v[3], lin_v[4]
-    dHd = 0.0
+    tzv = 0.0
+    tyv = 0.0
     vHv = 0.0
     for i in range(n):
-        dHd += d[i] * Hd[i]
+        tzv += rows[3, i] * d_dot[i]
+        tyv += rows[4, i] * d_dot[i]
         vHv += d_dot[i] * Hv[i]
     for k in range(6):
-        e[k] = lin[k]
         for i in range(n):
             G[k, i] = rows[k, i]
-    e[0] -= 0.5 * dHd
-    e[5] += 0.5 * ty * tz
     for i in range(n):
         G[0, i] -= Hd[i]
         G[5, i] += 0.5 * (ty * rows[3, i] + tz * rows[4, i])
@@ -719,9 +747,7 @@ def tip_evaluate(rows, H, tangent, d, d_dot, d_ddot, e, e_dot, e_ddot, G):
         e_ddot[k] = s2
     e_ddot[0] -= vHv
     e_ddot[5] += tyv * tzv
-    if tangent:
-        # the tangent (1 − ½(a² + b²), a, b), a = v', b = w', turns by θ_z ≈ a + a³/6 + ab²/2
-        # and θ_y ≈ −(b + b³/6), to third order
+    if tangent:  # the angles' rates from _tip_coordinates' third-order terms
         a, b = tz, -ty
         av, bv = tzv, -tyv
         aa = 0.0
@@ -729,8 +755,6 @@ def tip_evaluate(rows, H, tangent, d, d_dot, d_ddot, e, e_dot, e_ddot, G):
         for i in range(n):
             aa += rows[3, i] * d_ddot[i]
             bb -= rows[4, i] * d_ddot[i]
-        e[3] += a**3 / 6.0 + 0.5 * a * b * b
-        e[4] -= b**3 / 6.0
         za, zb = 0.5 * (a * a + b * b), a * b
         for i in range(n):
             G[3, i] += za * rows[3, i] - zb * rows[4, i]

@@ -162,6 +162,11 @@ def test_tip_map_rates_are_the_derivatives_of_its_coordinates(robot_name, link):
         for i in range(n)
     ])  # fmt: skip
     assert np.abs(fd_G - G).max() <= 1e-6 * np.abs(G).max()
+    # a history's coordinates (placements over a result, TipMap.coordinates) are the
+    # same E(d): the same compiled arithmetic row by row, to round-off (1e-15)
+    D = d0 + rng.standard_normal((4, n)) * 0.05
+    rows = np.array([T.evaluate(d, v, a)[0] for d in D])
+    assert np.abs(T.coordinates(D) - rows).max() <= 1e-15 * np.abs(rows).max()
 
 
 def test_without_numba_the_message_names_the_extra():
