@@ -121,9 +121,7 @@ def unit_tension(beam: Beam) -> np.ndarray:
     """``∫ (N_v'N_v'ᵀ + N_w'N_w'ᵀ)`` per element, ``(n_elements, e, e)``: the geometric
     stiffness of a unit tension, and the Hessian of the foreshortening ``½∫(v'² + w'²)``."""
     _, W, sh = quadrature(beam)
-    return np.einsum("eq,eqi,eqj->eij", W, sh.dv, sh.dv) + np.einsum(
-        "eq,eqi,eqj->eij", W, sh.dw, sh.dw
-    )
+    return weighted_gram(W, sh.dv, sh.dv) + weighted_gram(W, sh.dw, sh.dw)
 
 
 #: The model conventions :func:`integrate` knows: flexlink's own physics, or
@@ -147,7 +145,7 @@ def integrate(beam: Beam, conventions: str = "flexlink") -> ElementMatrices:
 
     def mat(coef, a, b=None):
         b = a if b is None else b
-        return np.einsum("eq,eqi,eqj->eij", W * coef, a, b, optimize=True)
+        return weighted_gram(W * coef, a, b)
 
     def vec(coef, a):
         return np.einsum("eq,eqi->ei", W * coef, a)
