@@ -41,34 +41,40 @@ def _tau(t):
     return np.array([0.6 * math.sin(2.0 * t), 0.15 * math.cos(3.0 * t)])
 
 
+def _counted(run):
+    """``(wall, result, (residuals, jacobians, refreshes))``: one timed ``run()`` of a
+    coupled simulation, with its Newton work per step (the residuals' mean leaves out
+    the first step, the set-up's)."""
+    from flexlink.engine import coupled_kernel as coupled
+
+    solve, seen = coupled.CoupledKernel.solve, []
+
+    def counting(self, *args, **kwargs):
+        out = solve(self, *args, **kwargs)
+        seen.append((self.iterations, self.jacobians, self.refreshes))
+        return out
+
+    coupled.CoupledKernel.solve = counting
+    try:
+        t0 = time.perf_counter()
+        result = run()
+        wall = time.perf_counter() - t0
+    finally:
+        coupled.CoupledKernel.solve = solve
+    n = len(seen)
+    return wall, result, (np.mean([s[0] for s in seen[1:]]), seen[-1][1] / n, seen[-1][2] / n)
+
+
 def main() -> None:
     robot, tau = _arm(10), _tau
     t_end, dt = 1.0, 1e-3
     fl.simulate_robot(robot, t_end=0.02, dt=dt, torques=tau)  # warm the caches
-    from flexlink.engine import coupled_kernel as coupled
-
-    counts, jacobians, refreshes = [], [], []
-    solve = coupled.CoupledKernel.solve
-
-    def counting(self, *args, **kwargs):
-        out = solve(self, *args, **kwargs)
-        counts.append(self.iterations)
-        jacobians.append(self.jacobians)
-        refreshes.append(self.refreshes)
-        return out
-
     wall = math.inf
     for _ in range(3):
-        counts.clear()
-        jacobians.clear()
-        refreshes.clear()
-        coupled.CoupledKernel.solve = counting
-        try:
-            t0 = time.perf_counter()
-            res = fl.simulate_robot(robot, t_end=t_end, dt=dt, torques=tau)
-            wall = min(wall, time.perf_counter() - t0)
-        finally:
-            coupled.CoupledKernel.solve = solve
+        w, res, (residuals, jacobians, refreshes) = _counted(
+            lambda: fl.simulate_robot(robot, t_end=t_end, dt=dt, torques=tau)
+        )
+        wall = min(wall, w)
     steps = round(t_end / dt)
     traj = fl.JointTrajectory.from_samples(robot.model, res.t, res.q, kind="cubic")
     wall_1 = math.inf
@@ -78,8 +84,8 @@ def main() -> None:
         wall_1 = min(wall_1, time.perf_counter() - t0)
     print("planar two-link arm, 10-element flexible forearm, dt = 1 ms, 1 s")
     print(f"  two-way coupled, torque-driven  {steps / wall:10,.0f} steps/s  (target >= 5,000; "
-          f"{np.mean(counts[1:]):.2f} residuals, {jacobians[-1] / len(jacobians):.3f} "
-          f"Jacobians and {refreshes[-1] / len(refreshes):.3f} refreshes per step)")  # fmt: skip
+          f"{residuals:.2f} residuals, {jacobians:.3f} Jacobians and {refreshes:.3f} "
+          "refreshes per step)")  # fmt: skip
     print(f"  one-way, prescribed motion      {steps / wall_1:10,.0f} steps/s  "
           f"(coupled / one-way = {wall_1 / wall:.2f})")  # fmt: skip
     arm_3d()
@@ -120,26 +126,13 @@ def panda_case():
 def arm_3d(t_end: float = 0.5, dt: float = 1e-3) -> None:
     """The 3D arm (:func:`panda_case`) two way under computed-torque control, and the
     one-way run of the same move, in this process; best of three each."""
-    from flexlink.engine import coupled_kernel as coupled
-
     robot, traj, ctrl, free = panda_case()
     wall_2 = wall_1 = math.inf
-    solve, seen = coupled.CoupledKernel.solve, []
-
-    def counting(self, *args, **kwargs):
-        out = solve(self, *args, **kwargs)
-        seen.append((self.iterations, self.jacobians, self.refreshes))
-        return out
-
     for _ in range(3):
-        seen.clear()
-        coupled.CoupledKernel.solve = counting
-        try:
-            t0 = time.perf_counter()
-            fl.simulate_robot(robot, traj, t_end=t_end, dt=dt, torques=ctrl, free=free)
-            wall_2 = min(wall_2, time.perf_counter() - t0)
-        finally:
-            coupled.CoupledKernel.solve = solve
+        w, _, (residuals, jacobians, refreshes) = _counted(
+            lambda: fl.simulate_robot(robot, traj, t_end=t_end, dt=dt, torques=ctrl, free=free)
+        )
+        wall_2 = min(wall_2, w)
         t0 = time.perf_counter()
         fl.simulate_robot(robot, traj, t_end=t_end, dt=dt)
         wall_1 = min(wall_1, time.perf_counter() - t0)
@@ -147,10 +140,9 @@ def arm_3d(t_end: float = 0.5, dt: float = 1e-3) -> None:
     n_el = robot.link("link4").beam.n_elements
     print(f"Panda, flexible link 4 ({n_el} Timoshenko elements) carrying its wrist and hand, "
           f"dt = 1 ms, {t_end:g} s")  # fmt: skip
-    per_step = np.mean([it for it, _, _ in seen[1:]])
     print(f"  two-way, computed-torque control {steps / wall_2:9,.0f} steps/s  (target >= 3,000; "
-          f"{per_step:.2f} residuals, {seen[-1][1] / len(seen):.3f} Jacobians and "
-          f"{seen[-1][2] / len(seen):.3f} refreshes per step)")  # fmt: skip
+          f"{residuals:.2f} residuals, {jacobians:.3f} Jacobians and {refreshes:.3f} "
+          "refreshes per step)")  # fmt: skip
     print(f"  one-way, the same move           {steps / wall_1:9,.0f} steps/s  "
           f"(two-way / one-way = {wall_1 / wall_2:.2f}; target >= 0.3)")  # fmt: skip
 
